@@ -1,0 +1,11 @@
+//! `vitrum expand FILE`: the generated Rust of a spec.
+
+use std::path::Path;
+
+/// Prints the generated code, or the spec's errors (file:line:col, line, caret).
+pub fn run(path: &Path) -> Result<(), String> {
+    let (source, compiled) = crate::view::compile_file(path)?;
+    let _ = source;
+    print!("{}", compiled.rust(None));
+    Ok(())
+}

@@ -1,0 +1,42 @@
+//! `vitrum`: evaluate, expand and (soon) solve Vitrum models.
+
+mod eval;
+mod expand;
+mod view;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "vitrum", version, about = "Time-optimal, robust MPC for arms carrying fragile payloads")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate a model's functions at one state and print them as JSON.
+    Eval(eval::EvalArgs),
+    /// Print the Rust generated from a spec file, or its errors.
+    Expand {
+        /// The spec file.
+        spec: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Eval(args) => eval::run(&args),
+        Command::Expand { spec } => expand::run(&spec),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("{message}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! The lowered model: every quantity of a spec as expressions in one graph.
+//!
+//! State `s = (θ, θ̇, u)`, disturbance w; `f(s, w) = (θ̇ [+ w], Γ⁻¹(h + u [+ w]), 0)`.
+
+use crate::graph::{Graph, Id};
+use crate::payload::Loads;
+
+/// Where the disturbance enters the dynamics.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum DisturbanceTarget {
+    /// `θ' = θ̇ + w`.
+    Velocity,
+    /// `Γ θ̈ = h + u + w`.
+    Torque,
+}
+
+/// A named parameter with its default value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    /// Its name in the spec (and the `Params` field name).
+    pub name: String,
+    /// The spec's value.
+    pub default: f64,
+}
+
+/// A payload's loads (θ̈ already replaced by the dynamics).
+#[derive(Clone, Debug)]
+pub struct PayloadLoads {
+    /// The payload's name in the spec.
+    pub name: String,
+    /// F and M at the clamp, world frame, by exact integration.
+    pub loads: Loads,
+    /// The integrands of F and M at a symbolic body point (for quadrature checks).
+    pub integrands: Loads,
+    /// `[lower, upper]` of each body coordinate (expressions of parameters).
+    pub extent: [[Id; 2]; 3],
+}
+
+/// One smooth constraint piece `value(s, w) ≤ 0`.
+#[derive(Clone, Debug)]
+pub struct Piece {
+    /// `name` for a smooth constraint, `name[+-]` etc. for a lowered abs-sum.
+    pub name: String,
+    /// `lhs − rhs` with one sign choice per abs term.
+    pub value: Id,
+}
+
+/// A constraint `measure ≤ bound` and its smooth pieces.
+#[derive(Clone, Debug)]
+pub struct Constraint {
+    /// The constraint's name.
+    pub name: String,
+    /// The constrained quantity as written (may contain `abs`).
+    pub measure: Id,
+    /// The bound (parameters only).
+    pub bound: Id,
+    /// The smooth pieces, all `≤ 0` iff `measure ≤ bound`.
+    pub pieces: Vec<Piece>,
+}
+
+/// A named declaration of several symbols (`theta[3]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArrayName {
+    /// The declared name.
+    pub name: String,
+    /// How many.
+    pub len: usize,
+}
+
+/// Everything a spec defines, lowered.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The model's name (the generated type).
+    pub name: String,
+    /// The graph holding every expression below.
+    pub graph: Graph,
+    /// Coordinates θ.
+    pub coordinates: ArrayName,
+    /// Inputs u (one generalised force per coordinate).
+    pub inputs: ArrayName,
+    /// Disturbance w and where it enters (`None`: no disturbance).
+    pub disturbance: Option<(ArrayName, DisturbanceTarget)>,
+    /// Parameters, in declaration order.
+    pub params: Vec<Parameter>,
+    /// Mass matrix Γ (n×n, row-major).
+    pub gamma: Vec<Id>,
+    /// Bias h.
+    pub bias: Vec<Id>,
+    /// `f(s, w)` (2n + n entries).
+    pub f: Vec<Id>,
+    /// Kinetic and potential energy.
+    pub energy: [Id; 2],
+    /// Payload loads.
+    pub payloads: Vec<PayloadLoads>,
+    /// Constraints.
+    pub constraints: Vec<Constraint>,
+}
+
+impl Model {
+    /// Number of coordinates n.
+    pub fn nq(&self) -> usize {
+        self.coordinates.len
+    }
+    /// State dimension `2n + n`.
+    pub fn ns(&self) -> usize {
+        2 * self.nq() + self.inputs.len
+    }
+    /// Disturbance dimension.
+    pub fn nw(&self) -> usize {
+        self.disturbance.as_ref().map_or(0, |(d, _)| d.len)
+    }
+    /// All smooth constraint pieces, in order.
+    pub fn pieces(&self) -> impl Iterator<Item = &Piece> {
+        self.constraints.iter().flat_map(|c| &c.pieces)
+    }
+}

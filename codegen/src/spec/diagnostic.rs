@@ -1,0 +1,94 @@
+//! Spec errors: collected, then rendered with file, line, column and a caret.
+
+use proc_macro2::Span;
+use std::fmt::Write as _;
+
+/// One error at a place in the spec.
+#[derive(Clone, Debug)]
+pub struct Diagnostic {
+    /// Where the error is.
+    pub span: Span,
+    /// What is wrong, as a sentence.
+    pub message: String,
+}
+
+/// All errors of one spec (users see every error at once, not just the first).
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics(Vec<Diagnostic>);
+
+impl Diagnostics {
+    /// No errors yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records an error.
+    pub fn error(&mut self, span: Span, message: impl Into<String>) {
+        self.0.push(Diagnostic { span, message: message.into() });
+    }
+
+    /// Records every error of a `syn::Error` (which may hold several).
+    pub fn syn(&mut self, err: syn::Error) {
+        for e in err {
+            self.error(e.span(), e.to_string());
+        }
+    }
+
+    /// Whether no error was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The recorded errors.
+    pub fn iter(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.0.iter()
+    }
+
+    /// `Ok(value)` if no error was recorded.
+    pub fn finish<T>(self, value: T) -> Result<T, Diagnostics> {
+        if self.is_empty() { Ok(value) } else { Err(self) }
+    }
+
+    /// Renders every error as `path:line:col: error: message`, followed by the
+    /// source line and a caret under the offending tokens.
+    ///
+    /// Spans must come from lexing `source` outside a compiler context (see
+    /// [`parse_str`](super::parse_str)), so that their positions are
+    /// positions in `source`.
+    pub fn render(&self, source: &str, path: &str) -> String {
+        let lines: Vec<&str> = source.lines().collect();
+        let mut out = String::new();
+        for d in &self.0 {
+            let (start, end) = (d.span.start(), d.span.end());
+            let text = lines.get(start.line.wrapping_sub(1)).copied().unwrap_or("");
+            let width = if end.line == start.line && end.column > start.column {
+                end.column - start.column
+            } else {
+                1
+            };
+            let gutter = start.line.to_string().len();
+            let indent: String = text
+                .chars()
+                .take(start.column)
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
+            let _ = writeln!(out, "{path}:{}:{}: error: {}", start.line, start.column + 1, d.message);
+            let _ = writeln!(out, "{:gutter$} |", "");
+            let _ = writeln!(out, "{} | {text}", start.line);
+            let _ = writeln!(out, "{:gutter$} | {indent}{}", "", "^".repeat(width));
+        }
+        out
+    }
+
+    /// All errors as one `syn::Error` carrying their spans (for specs written
+    /// inline in a macro, where spans are real compiler spans).
+    pub fn into_syn_error(self) -> syn::Error {
+        let mut iter = self.0.into_iter();
+        let first = iter.next().expect("at least one diagnostic");
+        let mut err = syn::Error::new(first.span, first.message);
+        for d in iter {
+            err.combine(syn::Error::new(d.span, d.message));
+        }
+        err
+    }
+}

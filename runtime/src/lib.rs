@@ -1,0 +1,22 @@
+//! Vitrum: time-optimal, robust model predictive control of robot arms that
+//! carry fragile payloads.
+//!
+//! A model spec file is compiled at build time by [`include_model!`] (or
+//! written inline with [`model!`]) into a type implementing [`Model`]: the
+//! dynamics `ṡ = f(s, w) + G v` of DESIGN.md §2, their Jacobians and Hessians,
+//! payload loads and smooth constraint pieces, all generic over [`Scalar`] so
+//! that the same code evaluates on `f64` and on rigorous [`Interval`]s.
+#![allow(non_snake_case)]
+
+mod model;
+
+pub use model::{Model, Parameters};
+pub use vitrum_macros::{include_model, model};
+pub use vitrum_scalar::{Interval, Scalar};
+
+/// What generated code names; not a public API (it may change in any release).
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::model::{Model, Parameters, array, array_mut};
+    pub use vitrum_scalar::Scalar;
+}

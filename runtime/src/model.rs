@@ -1,0 +1,112 @@
+//! The interface between generated model code and the solvers.
+
+use vitrum_scalar::Scalar;
+
+/// A model's parameters, addressable by name (so that scenarios can
+/// override masses or lengths without recompiling).
+pub trait Parameters: Clone + Default + core::fmt::Debug {
+    /// Parameter names, in spec order.
+    const NAMES: &'static [&'static str];
+    /// The value of parameter `index`.
+    fn get(&self, index: usize) -> f64;
+    /// Sets parameter `index`.
+    fn set(&mut self, index: usize, value: f64);
+
+    /// The value of the parameter called `name`.
+    fn by_name(&self, name: &str) -> Option<f64> {
+        Self::NAMES.iter().position(|n| *n == name).map(|i| self.get(i))
+    }
+
+    /// Sets the parameter called `name`; `false` if there is none.
+    fn set_by_name(&mut self, name: &str, value: f64) -> bool {
+        match Self::NAMES.iter().position(|n| *n == name) {
+            Some(i) => {
+                self.set(i, value);
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// A compiled model: `ṡ = f(s, w) + G v` with state `s = (θ, θ̇, u)`,
+/// disturbance w, control `v = u̇` and `G = [0; 0; I]`.
+///
+/// Every function writes into a caller-provided slice (no allocation) and
+/// panics if a slice has the wrong length (a programming error). Matrices are
+/// row-major. `z = (s, w)` is the variable of the Hessians.
+pub trait Model {
+    /// The parameter struct generated from the spec.
+    type Params: Parameters;
+    /// The model's name in the spec.
+    const NAME: &'static str;
+    /// Number of coordinates n (θ ∈ Rⁿ).
+    const NQ: usize;
+    /// State dimension `3n` (θ, θ̇, u).
+    const NS: usize;
+    /// Disturbance dimension.
+    const NW: usize;
+    /// Rows of f with a nonzero Hessian (the acceleration rows).
+    const HESSIAN_ROWS: &'static [usize];
+    /// Names of the smooth constraint pieces, in output order.
+    const CONSTRAINTS: &'static [&'static str];
+    /// Names of the constraints as written (abs form), in output order.
+    const MEASURES: &'static [&'static str];
+    /// Names of the payloads.
+    const PAYLOADS: &'static [&'static str];
+
+    /// The parameters in use.
+    fn params(&self) -> &Self::Params;
+    /// The parameters, to change them.
+    fn params_mut(&mut self) -> &mut Self::Params;
+
+    /// `f(s, w)` (NS): `(θ̇ + w, Γ⁻¹(h + u), 0)`.
+    fn dynamics<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `∂f/∂s` (NS × NS).
+    fn jac_s<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `∂f/∂w` (NS × NW).
+    fn jac_w<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `∇²_z fᵢ` for `i` in `HESSIAN_ROWS` (blocks of (NS+NW)²).
+    fn hessians<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// Mass matrix Γ(θ) (NQ × NQ).
+    fn mass_matrix<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// Bias h(θ, θ̇) (NQ): `Γ θ̈ = h + u`.
+    fn bias<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `[Ek, Ep]`.
+    fn energy<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// Smooth constraint pieces `c(s, w) ≤ 0`.
+    fn constraints<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `∂c/∂s` (pieces × NS).
+    fn constraint_jac<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// `∇²_z c` for each piece (blocks of (NS+NW)²).
+    fn constraint_hessians<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// The constraints' quantities as written (e.g. σx with its `abs`).
+    fn measures<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// The constraints' bounds.
+    fn bounds<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// Per payload `[F, M]` (6): world frame, M about the clamp point.
+    fn loads<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// Per payload, the integrands of `[F, M]` at body point r (6).
+    fn load_integrands<S: Scalar>(&self, s: &[S], w: &[S], r: &[S], out: &mut [S]);
+}
+
+/// `x` as a fixed-size array (generated code uses this to check lengths once).
+#[track_caller]
+#[inline(always)]
+pub fn array<S, const N: usize>(x: &[S]) -> &[S; N] {
+    match x.try_into() {
+        Ok(a) => a,
+        Err(_) => panic!("expected a slice of length {N}, got {}", x.len()),
+    }
+}
+
+/// `x` as a mutable fixed-size array.
+#[track_caller]
+#[inline(always)]
+pub fn array_mut<S, const N: usize>(x: &mut [S]) -> &mut [S; N] {
+    let len = x.len();
+    match x.try_into() {
+        Ok(a) => a,
+        Err(_) => panic!("expected a slice of length {N}, got {len}"),
+    }
+}

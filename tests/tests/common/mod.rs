@@ -1,0 +1,51 @@
+//! Shared helpers of the integration tests: seeded sampling of youBot states
+//! and finite differences.
+#![allow(dead_code)]
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A seeded generator (tests are reproducible).
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// Joint bounds of Table I.
+pub const THETA: [(f64, f64); 3] = [(-2.95, 2.95), (-1.13, 1.57), (-2.88, 2.88)];
+/// Torque bounds of Table I.
+pub const TORQUE: [(f64, f64); 3] = [(-10.0, 10.0), (-10.0, 10.0), (-1.0, 1.0)];
+
+/// A random youBot state s = (θ, θ̇, u): θ and u within Table I's bounds,
+/// |θ̇| ≤ 3 rad/s.
+pub fn state(r: &mut ChaCha8Rng) -> [f64; 9] {
+    let mut s = [0.0; 9];
+    for i in 0..3 {
+        s[i] = r.random_range(THETA[i].0..THETA[i].1);
+        s[3 + i] = r.random_range(-3.0..3.0);
+        s[6 + i] = r.random_range(TORQUE[i].0..TORQUE[i].1);
+    }
+    s
+}
+
+/// A random disturbance in the ellipsoid's bounding box, |wᵢ| ≤ 0.5.
+pub fn disturbance(r: &mut ChaCha8Rng) -> [f64; 3] {
+    [0, 1, 2].map(|_| r.random_range(-0.5..0.5))
+}
+
+/// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative, absolute near zero.
+pub fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+/// Central difference `(f(x + h eⱼ) − f(x − h eⱼ)) / 2h` for every output.
+pub fn central_difference(f: impl Fn(&[f64]) -> Vec<f64>, x: &[f64], j: usize, h: f64) -> Vec<f64> {
+    let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+    xp[j] += h;
+    xm[j] -= h;
+    f(&xp).iter().zip(f(&xm)).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+}
+
+/// The path of a file in the workspace.
+pub fn workspace_file(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
