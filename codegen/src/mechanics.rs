@@ -174,3 +174,55 @@ pub fn solve_spd(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
     }
     x
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tape::Tape;
+
+    /// S = Rz(θ₀) Rx(θ₁) Ry(θ₂) evaluated at a few states: the closed form
+    /// for rotation products equals `vee(SᵀṠ)` computed entrywise, and for
+    /// Rz·Rx it is the paper's ω₂ = (θ̇₁, θ̇₀ sin θ₁, θ̇₀ cos θ₁).
+    #[test]
+    fn rotation_product_angular_velocity_equals_generic() {
+        let mut g = Graph::new();
+        let q: Vec<Id> = (0..3).map(|i| g.var(Sym::Coord(i).var())).collect();
+        let rz = value::rotation(&mut g, value::Axis::Z, q[0]);
+        let rx = value::rotation(&mut g, value::Axis::X, q[1]);
+        let ry = value::rotation(&mut g, value::Axis::Y, q[2]);
+        let s12 = value::matmul(&mut g, &rz, &rx);
+        let s123 = value::matmul(&mut g, &s12, &ry);
+        let mut outputs = angular_velocity(&mut g, &s123, 3);
+        outputs.extend(angular_velocity_generic(&mut g, &s123, 3));
+        outputs.extend(angular_velocity(&mut g, &s12, 3));
+        let mut inputs = vars(Sym::Coord, 3);
+        inputs.extend(vars(Sym::Velocity, 3));
+        let tape = Tape::new(&g, &outputs, &inputs);
+        for x in [[0.3, -1.1, 2.0, 0.7, -0.4, 1.9], [-2.0, 0.5, -0.3, -1.5, 2.5, 0.1]] {
+            let w = tape.eval_f64(&x);
+            for k in 0..3 {
+                assert!((w[k] - w[3 + k]).abs() < 1e-14, "ω3 closed form {:?} vs generic {:?}", &w[..3], &w[3..6]);
+            }
+            let paper = [x[4], x[3] * x[1].sin(), x[3] * x[1].cos()];
+            for k in 0..3 {
+                assert!((w[6 + k] - paper[k]).abs() < 1e-14, "ω2 = {:?}, paper {paper:?}", &w[6..9]);
+            }
+        }
+    }
+
+    #[test]
+    fn ldlt_solve_solves() {
+        let mut g = Graph::new();
+        let a: Vec<Id> = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0].iter().map(|&v| g.constant(v)).collect();
+        let b: Vec<Id> = (0..3).map(|i| g.var(i)).collect();
+        let x = solve_spd(&mut g, &a, &b);
+        let tape = Tape::new(&g, &x, &[0, 1, 2]);
+        let rhs = [1.0, -2.0, 0.25];
+        let sol = tape.eval_f64(&rhs);
+        let m = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 2.0]];
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| m[i][j] * sol[j]).sum();
+            assert!((r - rhs[i]).abs() < 1e-14, "A x = {r}, b = {}", rhs[i]);
+        }
+    }
+}

@@ -16,6 +16,8 @@ pub struct Spec {
 }
 
 /// One declaration inside `model { … }`.
+// Built once per spec; boxing the larger variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum Item {
     /// `coordinates theta[3];` — generalised coordinates θ (θ̇, θ̈ implied).
