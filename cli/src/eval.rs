@@ -27,7 +27,7 @@ pub struct EvalArgs {
 /// Runs `vitrum eval`.
 pub fn run(args: &EvalArgs) -> Result<(), String> {
     let view = match (&args.model, &args.spec) {
-        (_, Some(path)) => ModelView::Spec(Box::new(compile_file(path)?.1)),
+        (_, Some(path)) => ModelView::Spec(Box::new(compile_file(path)?)),
         (Some(name), None) => ModelView::built_in(name)?,
         (None, None) => return Err("name a built-in model (e.g. `youbot-glass`) or pass `--spec FILE`".into()),
     };

@@ -4,8 +4,7 @@ use std::path::Path;
 
 /// Prints the generated code, or the spec's errors (file:line:col, line, caret).
 pub fn run(path: &Path) -> Result<(), String> {
-    let (source, compiled) = crate::view::compile_file(path)?;
-    let _ = source;
+    let compiled = crate::view::compile_file(path)?;
     print!("{}", compiled.rust(None));
     Ok(())
 }

@@ -18,12 +18,12 @@ pub enum ModelView {
 }
 
 /// Reads and compiles a spec file; errors are rendered with file:line:col.
-pub fn compile_file(path: &Path) -> Result<(String, Compiled), String> {
+pub fn compile_file(path: &Path) -> Result<Compiled, String> {
     let source = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read the spec file `{}`: {e}", path.display()))?;
     let compiled = vitrum_codegen::compile_str(&source)
         .map_err(|d| d.render(&source, &path.display().to_string()))?;
-    Ok((source, compiled))
+    Ok(compiled)
 }
 
 impl ModelView {
