@@ -72,7 +72,10 @@ pub fn derivative(g: &mut Graph, roots: &[Id], v: u32) -> Vec<Id> {
         };
         d[i] = Some(di);
     }
-    roots.iter().map(|r| d[r.index()].expect("root differentiated")).collect()
+    roots
+        .iter()
+        .map(|r| d[r.index()].expect("root differentiated"))
+        .collect()
 }
 
 /// Jacobian `J[i][j] = ∂fᵢ/∂Var(vars[j])`, row-major.
@@ -101,7 +104,10 @@ pub fn hessians(g: &mut Graph, f: &[Id], vars: &[u32]) -> Vec<Id> {
     let grads: Vec<Vec<Id>> = f.iter().map(|&fk| gradient(g, fk, vars)).collect();
     let mut out = vec![Id::from_usize(0); f.len() * n * n];
     for (j, &v) in vars.iter().enumerate() {
-        let roots: Vec<Id> = grads.iter().flat_map(|gk| gk[j..].iter().copied()).collect();
+        let roots: Vec<Id> = grads
+            .iter()
+            .flat_map(|gk| gk[j..].iter().copied())
+            .collect();
         let cols = derivative(g, &roots, v);
         for (k, chunk) in cols.chunks(n - j).enumerate() {
             for (off, &h) in chunk.iter().enumerate() {

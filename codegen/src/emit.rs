@@ -32,16 +32,32 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     }
     emit_params(w, model, &params);
 
-    let _ = writeln!(w, "/// The `{name}` model, compiled from its spec by Vitrum.");
+    let _ = writeln!(
+        w,
+        "/// The `{name}` model, compiled from its spec by Vitrum."
+    );
     let _ = writeln!(w, "#[derive(Clone, Debug, Default, PartialEq)]");
-    let _ = writeln!(w, "pub struct {name} {{\n    /// Parameters (the spec's values by default).\n    pub params: {params},\n}}\n");
+    let _ = writeln!(
+        w,
+        "pub struct {name} {{\n    /// Parameters (the spec's values by default).\n    pub params: {params},\n}}\n"
+    );
 
     let (ns, nw) = (model.ns(), model.nw());
-    let names = |it: Vec<&str>| it.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ");
+    let names = |it: Vec<&str>| {
+        it.iter()
+            .map(|s| format!("{s:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let pieces = names(model.pieces().map(|p| p.name.as_str()).collect());
     let measures = names(model.constraints.iter().map(|c| c.name.as_str()).collect());
     let payloads = names(model.payloads.iter().map(|p| p.name.as_str()).collect());
-    let rows = fns.hessian_rows.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", ");
+    let rows = fns
+        .hessian_rows
+        .iter()
+        .map(|r| r.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
     let _ = writeln!(w, "impl {RT}::Model for {name} {{");
     let _ = writeln!(w, "    type Params = {params};");
     let _ = writeln!(w, "    const NAME: &'static str = {name:?};");
@@ -49,11 +65,23 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     let _ = writeln!(w, "    const NS: usize = {ns};");
     let _ = writeln!(w, "    const NW: usize = {nw};");
     let _ = writeln!(w, "    const HESSIAN_ROWS: &'static [usize] = &[{rows}];");
-    let _ = writeln!(w, "    const CONSTRAINTS: &'static [&'static str] = &[{pieces}];");
-    let _ = writeln!(w, "    const MEASURES: &'static [&'static str] = &[{measures}];");
-    let _ = writeln!(w, "    const PAYLOADS: &'static [&'static str] = &[{payloads}];");
+    let _ = writeln!(
+        w,
+        "    const CONSTRAINTS: &'static [&'static str] = &[{pieces}];"
+    );
+    let _ = writeln!(
+        w,
+        "    const MEASURES: &'static [&'static str] = &[{measures}];"
+    );
+    let _ = writeln!(
+        w,
+        "    const PAYLOADS: &'static [&'static str] = &[{payloads}];"
+    );
     let _ = writeln!(w, "    fn params(&self) -> &{params} {{ &self.params }}");
-    let _ = writeln!(w, "    fn params_mut(&mut self) -> &mut {params} {{ &mut self.params }}");
+    let _ = writeln!(
+        w,
+        "    fn params_mut(&mut self) -> &mut {params} {{ &mut self.params }}"
+    );
     for f in &fns.functions {
         let (point_param, point_arg) = if f.reads_point {
             (", r: &[S]", format!(", {RT}::array::<S, 3>(r)"))
@@ -71,7 +99,10 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     }
     let _ = writeln!(w, "}}\n");
 
-    let _ = writeln!(w, "#[doc(hidden)]\n#[allow(non_snake_case, unused_variables, clippy::all)]\nmod {module} {{");
+    let _ = writeln!(
+        w,
+        "#[doc(hidden)]\n#[allow(non_snake_case, unused_variables, clippy::all)]\nmod {module} {{"
+    );
     let _ = writeln!(w, "    use super::{params};");
     for f in &fns.functions {
         emit_function(w, model, f, &params);
@@ -81,31 +112,62 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
 }
 
 fn emit_params(w: &mut String, model: &Model, params: &str) {
-    let _ = writeln!(w, "/// Parameters of the `{}` model; the defaults are the spec's values.", model.name);
-    let _ = writeln!(w, "#[derive(Clone, Copy, Debug, PartialEq)]\n#[allow(non_snake_case)]");
+    let _ = writeln!(
+        w,
+        "/// Parameters of the `{}` model; the defaults are the spec's values.",
+        model.name
+    );
+    let _ = writeln!(
+        w,
+        "#[derive(Clone, Copy, Debug, PartialEq)]\n#[allow(non_snake_case)]"
+    );
     let _ = writeln!(w, "pub struct {params} {{");
     for p in &model.params {
-        let _ = writeln!(w, "    /// `{}` (spec default {:?}).\n    pub {}: f64,", p.name, p.default, p.name);
+        let _ = writeln!(
+            w,
+            "    /// `{}` (spec default {:?}).\n    pub {}: f64,",
+            p.name, p.default, p.name
+        );
     }
     let _ = writeln!(w, "}}\n");
-    let _ = writeln!(w, "impl ::core::default::Default for {params} {{\n    fn default() -> Self {{\n        Self {{");
+    let _ = writeln!(
+        w,
+        "impl ::core::default::Default for {params} {{\n    fn default() -> Self {{\n        Self {{"
+    );
     for p in &model.params {
         let _ = writeln!(w, "            {}: {:?},", p.name, p.default);
     }
     let _ = writeln!(w, "        }}\n    }}\n}}\n");
-    let names = model.params.iter().map(|p| format!("{:?}", p.name)).collect::<Vec<_>>().join(", ");
+    let names = model
+        .params
+        .iter()
+        .map(|p| format!("{:?}", p.name))
+        .collect::<Vec<_>>()
+        .join(", ");
     let _ = writeln!(w, "impl {RT}::Parameters for {params} {{");
     let _ = writeln!(w, "    const NAMES: &'static [&'static str] = &[{names}];");
-    let _ = writeln!(w, "    fn get(&self, index: usize) -> f64 {{\n        match index {{");
+    let _ = writeln!(
+        w,
+        "    fn get(&self, index: usize) -> f64 {{\n        match index {{"
+    );
     for (i, p) in model.params.iter().enumerate() {
         let _ = writeln!(w, "            {i} => self.{},", p.name);
     }
-    let _ = writeln!(w, "            _ => panic!(\"parameter index {{index}} out of range\"),\n        }}\n    }}");
-    let _ = writeln!(w, "    fn set(&mut self, index: usize, value: f64) {{\n        match index {{");
+    let _ = writeln!(
+        w,
+        "            _ => panic!(\"parameter index {{index}} out of range\"),\n        }}\n    }}"
+    );
+    let _ = writeln!(
+        w,
+        "    fn set(&mut self, index: usize, value: f64) {{\n        match index {{"
+    );
     for (i, p) in model.params.iter().enumerate() {
         let _ = writeln!(w, "            {i} => self.{} = value,", p.name);
     }
-    let _ = writeln!(w, "            _ => panic!(\"parameter index {{index}} out of range\"),\n        }}\n    }}\n}}\n");
+    let _ = writeln!(
+        w,
+        "            _ => panic!(\"parameter index {{index}} out of range\"),\n        }}\n    }}\n}}\n"
+    );
 }
 
 /// Instructions per emitted part. rustc's time (and LLVM's debug-info
@@ -166,11 +228,22 @@ fn emit_function(w: &mut String, model: &Model, f: &Function, params: &str) {
     let _ = writeln!(w, "    {} {{", sig(f.name, ""));
     let _ = writeln!(w, "        let mut t = [S::from_f64(0.0); {n_shared}];");
     for k in 0..n_parts {
-        let _ = writeln!(w, "        {}_part{k}(p, s, w{point_arg}, &mut t, out);", f.name);
+        let _ = writeln!(
+            w,
+            "        {}_part{k}(p, s, w{point_arg}, &mut t, out);",
+            f.name
+        );
     }
     let _ = writeln!(w, "    }}");
     for k in 0..n_parts {
-        let _ = writeln!(w, "    #[inline(never)]\n    {} {{", sig(&format!("{}_part{k}", f.name), &format!(", t: &mut [S; {n_shared}]")));
+        let _ = writeln!(
+            w,
+            "    #[inline(never)]\n    {} {{",
+            sig(
+                &format!("{}_part{k}", f.name),
+                &format!(", t: &mut [S; {n_shared}]")
+            )
+        );
         emit_part(w, model, f, &part_of, &shared, k);
         let _ = writeln!(w, "    }}");
     }
@@ -181,7 +254,14 @@ fn is_leaf(node: Node) -> bool {
 }
 
 /// The body of part `k`: its `let`s, its writes to `t`, and the outputs it defines.
-fn emit_part(w: &mut String, model: &Model, f: &Function, part_of: &[usize], shared: &[Option<usize>], k: usize) {
+fn emit_part(
+    w: &mut String,
+    model: &Model,
+    f: &Function,
+    part_of: &[usize],
+    shared: &[Option<usize>],
+    k: usize,
+) {
     let nodes = f.tape.nodes();
     let (ns, nw, np) = (model.ns(), model.nw(), model.params.len());
     let leaf = |node: Node| match node {
@@ -233,10 +313,19 @@ fn emit_part(w: &mut String, model: &Model, f: &Function, part_of: &[usize], sha
             let _ = writeln!(w, "        t[{j}] = x{i};");
         }
     }
-    let last = part_of.iter().filter(|&&p| p != usize::MAX).max().copied().unwrap_or(0);
+    let last = part_of
+        .iter()
+        .filter(|&&p| p != usize::MAX)
+        .max()
+        .copied()
+        .unwrap_or(0);
     for (o, id) in f.tape.outputs().iter().enumerate() {
         let i = id.index();
-        let defined_here = if is_leaf(nodes[i]) { k == last } else { part_of[i] == k };
+        let defined_here = if is_leaf(nodes[i]) {
+            k == last
+        } else {
+            part_of[i] == k
+        };
         if defined_here {
             let _ = writeln!(w, "        out[{o}] = {};", x(*id));
         }

@@ -65,7 +65,10 @@ impl ModelFunctions {
     /// The function called `name`.
     #[track_caller]
     pub fn get(&self, name: &str) -> &Function {
-        self.functions.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("no function `{name}`"))
+        self.functions
+            .iter()
+            .find(|f| f.name == name)
+            .unwrap_or_else(|| panic!("no function `{name}`"))
     }
 }
 
@@ -86,11 +89,18 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
     let rows: Vec<usize> = (0..ns)
         .filter(|&i| blocks[i].iter().any(|&h| g.node(h) != Node::Const(0)))
         .collect();
-    let hess: Vec<Id> = rows.iter().flat_map(|&i| blocks[i].iter().copied()).collect();
+    let hess: Vec<Id> = rows
+        .iter()
+        .flat_map(|&i| blocks[i].iter().copied())
+        .collect();
     let cjac = diff::jacobian(g, &pieces, &s_vars);
     let chess = diff::hessians(g, &pieces, &z);
-    let loads: Vec<Id> =
-        model.payloads.iter().flat_map(|p| p.loads.force.iter().chain(&p.loads.moment)).copied().collect();
+    let loads: Vec<Id> = model
+        .payloads
+        .iter()
+        .flat_map(|p| p.loads.force.iter().chain(&p.loads.moment))
+        .copied()
+        .collect();
     let integrands: Vec<Id> = model
         .payloads
         .iter()
@@ -131,8 +141,16 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
         .into_iter()
         .map(|(name, doc, outputs, reads_point)| {
             let ins = if reads_point { &with_point } else { &plain };
-            Function { name, doc, reads_point, tape: Tape::new(&model.graph, &outputs, ins) }
+            Function {
+                name,
+                doc,
+                reads_point,
+                tape: Tape::new(&model.graph, &outputs, ins),
+            }
         })
         .collect();
-    ModelFunctions { functions, hessian_rows: rows }
+    ModelFunctions {
+        functions,
+        hessian_rows: rows,
+    }
 }

@@ -143,7 +143,10 @@ impl Graph {
             return id;
         }
         let id = Id::from_usize(self.nodes.len());
-        debug_assert!(node.children().all(|c| c < id), "children must precede parents");
+        debug_assert!(
+            node.children().all(|c| c < id),
+            "children must precede parents"
+        );
         self.nodes.push(node);
         self.memo.insert(node, id);
         id
@@ -427,7 +430,10 @@ impl Graph {
                 }
             });
         }
-        roots.iter().map(|r| image[r.index()].expect("root mapped")).collect()
+        roots
+            .iter()
+            .map(|r| image[r.index()].expect("root mapped"))
+            .collect()
     }
 }
 
@@ -504,7 +510,10 @@ mod tests {
         let three = g.constant(3.0);
         let half = g.constant(0.5);
         let q = g.quot(one, three);
-        assert!(g.const_value(q).is_none(), "1/3 is inexact and must stay a division");
+        assert!(
+            g.const_value(q).is_none(),
+            "1/3 is inexact and must stay a division"
+        );
         let two = g.quot(one, half);
         assert_eq!(g.const_value(two), Some(2.0));
         let tenth = g.constant(0.1);

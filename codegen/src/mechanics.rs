@@ -31,7 +31,10 @@ pub struct RigidBody {
 pub fn time_derivative(g: &mut Graph, e: &[Id], n: usize) -> Vec<Id> {
     let mut out = vec![g.constant(0.0); e.len()];
     for j in 0..n as u32 {
-        let pairs = [(Sym::Coord(j), Sym::Velocity(j)), (Sym::Velocity(j), Sym::Acceleration(j))];
+        let pairs = [
+            (Sym::Coord(j), Sym::Velocity(j)),
+            (Sym::Velocity(j), Sym::Acceleration(j)),
+        ];
         for (wrt, rate) in pairs {
             let rate = g.var(rate.var());
             for (o, d) in out.iter_mut().zip(diff::derivative(g, e, wrt.var())) {
@@ -198,14 +201,26 @@ mod tests {
         let mut inputs = vars(Sym::Coord, 3);
         inputs.extend(vars(Sym::Velocity, 3));
         let tape = Tape::new(&g, &outputs, &inputs);
-        for x in [[0.3, -1.1, 2.0, 0.7, -0.4, 1.9], [-2.0, 0.5, -0.3, -1.5, 2.5, 0.1]] {
+        for x in [
+            [0.3, -1.1, 2.0, 0.7, -0.4, 1.9],
+            [-2.0, 0.5, -0.3, -1.5, 2.5, 0.1],
+        ] {
             let w = tape.eval_f64(&x);
             for k in 0..3 {
-                assert!((w[k] - w[3 + k]).abs() < 1e-14, "ω3 closed form {:?} vs generic {:?}", &w[..3], &w[3..6]);
+                assert!(
+                    (w[k] - w[3 + k]).abs() < 1e-14,
+                    "ω3 closed form {:?} vs generic {:?}",
+                    &w[..3],
+                    &w[3..6]
+                );
             }
             let paper = [x[4], x[3] * x[1].sin(), x[3] * x[1].cos()];
             for k in 0..3 {
-                assert!((w[6 + k] - paper[k]).abs() < 1e-14, "ω2 = {:?}, paper {paper:?}", &w[6..9]);
+                assert!(
+                    (w[6 + k] - paper[k]).abs() < 1e-14,
+                    "ω2 = {:?}, paper {paper:?}",
+                    &w[6..9]
+                );
             }
         }
     }
@@ -213,7 +228,10 @@ mod tests {
     #[test]
     fn ldlt_solve_solves() {
         let mut g = Graph::new();
-        let a: Vec<Id> = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0].iter().map(|&v| g.constant(v)).collect();
+        let a: Vec<Id> = [4.0, 1.0, 0.5, 1.0, 3.0, -0.2, 0.5, -0.2, 2.0]
+            .iter()
+            .map(|&v| g.constant(v))
+            .collect();
         let b: Vec<Id> = (0..3).map(|i| g.var(i)).collect();
         let x = solve_spd(&mut g, &a, &b);
         let tape = Tape::new(&g, &x, &[0, 1, 2]);

@@ -90,7 +90,12 @@ impl BoxPayload {
             })
             .collect();
         let inertia = value::diag(g, &moments);
-        RigidBody { mass, inertia, position, frame: self.frame.clone() }
+        RigidBody {
+            mass,
+            inertia,
+            position,
+            frame: self.frame.clone(),
+        }
     }
 
     /// `ö − g⃗` and `S̈`, with θ̈ as `Acceleration` placeholders.

@@ -44,8 +44,15 @@ impl Tape {
             slot[i] = Some(Id::from_usize(nodes.len()));
             nodes.push(lowered);
         }
-        let outputs = outputs.iter().map(|o| slot[o.index()].expect("output lowered")).collect();
-        Tape { nodes, outputs, n_inputs: inputs.len() }
+        let outputs = outputs
+            .iter()
+            .map(|o| slot[o.index()].expect("output lowered"))
+            .collect();
+        Tape {
+            nodes,
+            outputs,
+            n_inputs: inputs.len(),
+        }
     }
 
     /// The instructions, children first; `Var(k)` reads input `k`.
@@ -65,7 +72,10 @@ impl Tape {
 
     /// Number of arithmetic instructions (constants and inputs not counted).
     pub fn n_ops(&self) -> usize {
-        self.nodes.iter().filter(|n| !matches!(n, Node::Const(_) | Node::Var(_))).count()
+        self.nodes
+            .iter()
+            .filter(|n| !matches!(n, Node::Const(_) | Node::Var(_)))
+            .count()
     }
 
     /// Evaluates the tape; `work` is scratch space, resized as needed (pass the
@@ -73,7 +83,11 @@ impl Tape {
     #[track_caller]
     pub fn eval<S: Scalar>(&self, inputs: &[S], outputs: &mut [S], work: &mut Vec<S>) {
         assert_eq!(inputs.len(), self.n_inputs, "wrong number of tape inputs");
-        assert_eq!(outputs.len(), self.outputs.len(), "wrong number of tape outputs");
+        assert_eq!(
+            outputs.len(),
+            self.outputs.len(),
+            "wrong number of tape outputs"
+        );
         work.clear();
         for &node in &self.nodes {
             let x = |id: Id| work[id.index()];

@@ -46,7 +46,12 @@ impl Matrix {
     /// A matrix without known structure.
     pub fn new(rows: usize, cols: usize, data: Vec<Id>) -> Self {
         assert_eq!(data.len(), rows * cols);
-        Matrix { rows, cols, data, rotation: None }
+        Matrix {
+            rows,
+            cols,
+            data,
+            rotation: None,
+        }
     }
 
     /// Entry (i, j).
@@ -92,12 +97,19 @@ pub fn rotation(g: &mut Graph, axis: Axis, angle: Id) -> Matrix {
         Axis::Y => vec![c, zero, s, zero, one, zero, ns, zero, c],
         Axis::Z => vec![c, ns, zero, s, c, zero, zero, zero, one],
     };
-    Matrix { rows: 3, cols: 3, data, rotation: Some(vec![(axis, angle)]) }
+    Matrix {
+        rows: 3,
+        cols: 3,
+        data,
+        rotation: Some(vec![(axis, angle)]),
+    }
 }
 
 /// The unit vector along `axis`.
 pub fn unit(g: &mut Graph, axis: Axis) -> Vec<Id> {
-    (0..3).map(|i| g.constant(if i == axis.index() { 1.0 } else { 0.0 })).collect()
+    (0..3)
+        .map(|i| g.constant(if i == axis.index() { 1.0 } else { 0.0 }))
+        .collect()
 }
 
 /// `Σᵢ aᵢ bᵢ`.
@@ -144,7 +156,12 @@ pub fn matmul(g: &mut Graph, a: &Matrix, b: &Matrix) -> Matrix {
         (Some(x), Some(y)) => Some(x.iter().chain(y).copied().collect()),
         _ => None,
     };
-    Matrix { rows: a.rows, cols: b.cols, data, rotation }
+    Matrix {
+        rows: a.rows,
+        cols: b.cols,
+        data,
+        rotation,
+    }
 }
 
 /// `A · v`.
@@ -161,17 +178,29 @@ pub fn matvec(g: &mut Graph, a: &Matrix, v: &[Id]) -> Vec<Id> {
 /// `Aᵀ` (the transpose of a rotation product is the reversed product of the
 /// inverse rotations).
 pub fn transpose(g: &mut Graph, a: &Matrix) -> Matrix {
-    let data = (0..a.cols).flat_map(|j| (0..a.rows).map(move |i| (i, j))).map(|(i, j)| a.at(i, j));
+    let data = (0..a.cols)
+        .flat_map(|j| (0..a.rows).map(move |i| (i, j)))
+        .map(|(i, j)| a.at(i, j));
     let rotation = a.rotation.as_ref().map(|f| {
-        f.iter().rev().map(|&(axis, angle)| (axis, g.neg(angle))).collect()
+        f.iter()
+            .rev()
+            .map(|&(axis, angle)| (axis, g.neg(angle)))
+            .collect()
     });
-    Matrix { rows: a.cols, cols: a.rows, data: data.collect(), rotation }
+    Matrix {
+        rows: a.cols,
+        cols: a.rows,
+        data: data.collect(),
+        rotation,
+    }
 }
 
 /// `diag(d)`.
 pub fn diag(g: &mut Graph, d: &[Id]) -> Matrix {
     let n = d.len();
     let zero = g.constant(0.0);
-    let data = (0..n * n).map(|k| if k / n == k % n { d[k / n] } else { zero }).collect();
+    let data = (0..n * n)
+        .map(|k| if k / n == k % n { d[k / n] } else { zero })
+        .collect();
     Matrix::new(n, n, data)
 }

@@ -24,7 +24,15 @@ enum Expr {
 
 fn expr() -> impl Strategy<Value = Expr> {
     let leaf = prop_oneof![
-        prop_oneof![Just(0.0), Just(1.0), Just(-1.0), Just(2.0), Just(0.5), -3.0..3.0f64].prop_map(Expr::Const),
+        prop_oneof![
+            Just(0.0),
+            Just(1.0),
+            Just(-1.0),
+            Just(2.0),
+            Just(0.5),
+            -3.0..3.0f64
+        ]
+        .prop_map(Expr::Const),
         (0u32..3).prop_map(Expr::Var),
     ];
     leaf.prop_recursive(5, 48, 2, |inner| {
@@ -52,7 +60,14 @@ fn naive(e: &Expr, x: &[f64]) -> (f64, f64) {
         Var(v) => (x[*v as usize], x[*v as usize].abs()),
         Add(a, b) | Sub(a, b) => {
             let ((va, ma), (vb, mb)) = (naive(a, x), naive(b, x));
-            (if matches!(e, Add(..)) { va + vb } else { va - vb }, ma + mb)
+            (
+                if matches!(e, Add(..)) {
+                    va + vb
+                } else {
+                    va - vb
+                },
+                ma + mb,
+            )
         }
         Mul(a, b) => {
             let ((va, ma), (vb, mb)) = (naive(a, x), naive(b, x));
@@ -72,7 +87,14 @@ fn naive(e: &Expr, x: &[f64]) -> (f64, f64) {
         }
         Sin(a) | Cos(a) => {
             let (v, m) = naive(a, x);
-            (if matches!(e, Sin(..)) { v.sin() } else { v.cos() }, 1.0 + m)
+            (
+                if matches!(e, Sin(..)) {
+                    v.sin()
+                } else {
+                    v.cos()
+                },
+                1.0 + m,
+            )
         }
         Sqrt(a) => {
             let (v, m) = naive(a, x);

@@ -12,6 +12,43 @@ pub struct Diagnostic {
     pub message: String,
 }
 
+impl Diagnostic {
+    /// Renders the error as `path:line:col: error: message`, followed by the
+    /// source line and a caret under the offending tokens (one line each, the
+    /// last ending in `\n`).
+    ///
+    /// The span must come from lexing `source` outside a compiler context (see
+    /// [`parse_str`](super::parse_str)), so that its position is a position in
+    /// `source`.
+    pub fn render(&self, source: &str, path: &str) -> String {
+        let (start, end) = (self.span.start(), self.span.end());
+        let text = source.lines().nth(start.line.wrapping_sub(1)).unwrap_or("");
+        let width = if end.line == start.line && end.column > start.column {
+            end.column - start.column
+        } else {
+            1
+        };
+        let gutter = start.line.to_string().len();
+        let indent: String = text
+            .chars()
+            .take(start.column)
+            .map(|c| if c == '\t' { '\t' } else { ' ' })
+            .collect();
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{path}:{}:{}: error: {}",
+            start.line,
+            start.column + 1,
+            self.message
+        );
+        let _ = writeln!(out, "{:gutter$} |", "");
+        let _ = writeln!(out, "{} | {text}", start.line);
+        let _ = writeln!(out, "{:gutter$} | {indent}{}", "", "^".repeat(width));
+        out
+    }
+}
+
 /// All errors of one spec (users see every error at once, not just the first).
 #[derive(Clone, Debug, Default)]
 pub struct Diagnostics(Vec<Diagnostic>);
@@ -24,7 +61,10 @@ impl Diagnostics {
 
     /// Records an error.
     pub fn error(&mut self, span: Span, message: impl Into<String>) {
-        self.0.push(Diagnostic { span, message: message.into() });
+        self.0.push(Diagnostic {
+            span,
+            message: message.into(),
+        });
     }
 
     /// Records every error of a `syn::Error` (which may hold several).
@@ -46,38 +86,18 @@ impl Diagnostics {
 
     /// `Ok(value)` if no error was recorded.
     pub fn finish<T>(self, value: T) -> Result<T, Diagnostics> {
-        if self.is_empty() { Ok(value) } else { Err(self) }
+        if self.is_empty() {
+            Ok(value)
+        } else {
+            Err(self)
+        }
     }
 
     /// Renders every error as `path:line:col: error: message`, followed by the
-    /// source line and a caret under the offending tokens.
-    ///
-    /// Spans must come from lexing `source` outside a compiler context (see
-    /// [`parse_str`](super::parse_str)), so that their positions are
-    /// positions in `source`.
+    /// source line and a caret under the offending tokens (see
+    /// [`Diagnostic::render`]).
     pub fn render(&self, source: &str, path: &str) -> String {
-        let lines: Vec<&str> = source.lines().collect();
-        let mut out = String::new();
-        for d in &self.0 {
-            let (start, end) = (d.span.start(), d.span.end());
-            let text = lines.get(start.line.wrapping_sub(1)).copied().unwrap_or("");
-            let width = if end.line == start.line && end.column > start.column {
-                end.column - start.column
-            } else {
-                1
-            };
-            let gutter = start.line.to_string().len();
-            let indent: String = text
-                .chars()
-                .take(start.column)
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            let _ = writeln!(out, "{path}:{}:{}: error: {}", start.line, start.column + 1, d.message);
-            let _ = writeln!(out, "{:gutter$} |", "");
-            let _ = writeln!(out, "{} | {text}", start.line);
-            let _ = writeln!(out, "{:gutter$} | {indent}{}", "", "^".repeat(width));
-        }
-        out
+        self.0.iter().map(|d| d.render(source, path)).collect()
     }
 
     /// All errors as one `syn::Error` carrying their spans (for specs written

@@ -17,7 +17,9 @@ impl Lowerer {
     /// The value of `e`, or `None` after recording why it has none.
     pub(super) fn eval(&mut self, e: &Expr) -> Option<Value> {
         match e {
-            Expr::Lit(lit) => self.literal(&lit.lit).map(|x| Value::Scalar(self.g.constant(x))),
+            Expr::Lit(lit) => self
+                .literal(&lit.lit)
+                .map(|x| Value::Scalar(self.g.constant(x))),
             Expr::Paren(p) => self.eval(&p.expr),
             Expr::Group(p) => self.eval(&p.expr),
             Expr::Path(p) => match p.path.get_ident() {
@@ -38,7 +40,10 @@ impl Lowerer {
             Expr::Call(c) => self.call(c),
             Expr::MethodCall(m) => self.fail(
                 m.span(),
-                format!("method calls are not supported: write `{}(…)` instead", m.method),
+                format!(
+                    "method calls are not supported: write `{}(…)` instead",
+                    m.method
+                ),
             ),
             _ => self.fail(e.span(), "this kind of expression is not allowed in a spec"),
         }
@@ -48,7 +53,10 @@ impl Lowerer {
     pub(super) fn scalar(&mut self, e: &Expr) -> Option<Id> {
         match self.eval(e)? {
             Value::Scalar(x) => Some(x),
-            other => self.fail(e.span(), format!("expected a scalar, found {}", other.describe())),
+            other => self.fail(
+                e.span(),
+                format!("expected a scalar, found {}", other.describe()),
+            ),
         }
     }
 
@@ -56,9 +64,10 @@ impl Lowerer {
     pub(super) fn vector(&mut self, e: &Expr, n: usize) -> Option<Vec<Id>> {
         match self.eval(e)? {
             Value::Vector(v) if v.len() == n => Some(v),
-            other => {
-                self.fail(e.span(), format!("expected a {n}-vector, found {}", other.describe()))
-            }
+            other => self.fail(
+                e.span(),
+                format!("expected a {n}-vector, found {}", other.describe()),
+            ),
         }
     }
 
@@ -66,8 +75,10 @@ impl Lowerer {
     pub(super) fn matrix(&mut self, e: &Expr, n: usize) -> Option<Matrix> {
         match self.eval(e)? {
             Value::Matrix(m) if m.rows == n && m.cols == n => Some(m),
-            other => self
-                .fail(e.span(), format!("expected a {n}×{n} matrix, found {}", other.describe())),
+            other => self.fail(
+                e.span(),
+                format!("expected a {n}×{n} matrix, found {}", other.describe()),
+            ),
         }
     }
 
@@ -100,7 +111,10 @@ impl Lowerer {
             }
             Some(Entry::Fields { what, .. }) => {
                 let what = *what;
-                self.fail(span, format!("`{name}` is {what}: use one of its fields, e.g. `{name}.position`"))
+                self.fail(
+                    span,
+                    format!("`{name}` is {what}: use one of its fields, e.g. `{name}.position`"),
+                )
             }
             None => self.fail(span, format!("unknown name `{name}`")),
         }
@@ -108,7 +122,9 @@ impl Lowerer {
 
     fn index(&mut self, ix: &syn::ExprIndex) -> Option<Value> {
         let i = match &*ix.index {
-            Expr::Lit(syn::ExprLit { lit: Lit::Int(i), .. }) => i.base10_parse::<usize>().ok(),
+            Expr::Lit(syn::ExprLit {
+                lit: Lit::Int(i), ..
+            }) => i.base10_parse::<usize>().ok(),
             _ => None,
         };
         let Some(i) = i else {
@@ -120,8 +136,10 @@ impl Lowerer {
         {
             let (len, sym) = (*len, *sym);
             if i >= len {
-                return self
-                    .fail(ix.index.span(), format!("index {i} is out of range: `{name}` has {len} entries"));
+                return self.fail(
+                    ix.index.span(),
+                    format!("index {i} is out of range: `{name}` has {len} entries"),
+                );
             }
             return Some(Value::Scalar(self.g.var(sym(i as u32).var())));
         }
@@ -146,18 +164,19 @@ impl Lowerer {
             return self.fail(f.base.span(), "expected a body or payload name");
         };
         match self.lookup(&base.to_string()) {
-            Some(Entry::Fields { fields, .. }) => {
-                match fields.iter().find(|(n, _)| member == n) {
-                    Some((_, v)) => Some(v.clone()),
-                    None => {
-                        let names: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
-                        self.fail(
-                            member.span(),
-                            format!("`{base}` has no field `{member}` (it has: {})", names.join(", ")),
-                        )
-                    }
+            Some(Entry::Fields { fields, .. }) => match fields.iter().find(|(n, _)| member == n) {
+                Some((_, v)) => Some(v.clone()),
+                None => {
+                    let names: Vec<&str> = fields.iter().map(|(n, _)| *n).collect();
+                    self.fail(
+                        member.span(),
+                        format!(
+                            "`{base}` has no field `{member}` (it has: {})",
+                            names.join(", ")
+                        ),
+                    )
                 }
-            }
+            },
             Some(_) => self.fail(base.span(), format!("`{base}` has no fields")),
             None => self.fail(base.span(), format!("unknown name `{base}`")),
         }
@@ -177,11 +196,17 @@ impl Lowerer {
                     (Value::Vector(x), Value::Vector(y)) if x.len() == y.len() => {
                         Ok(Value::Vector(value::combine(g, &x, &y, sub)))
                     }
-                    (Value::Matrix(x), Value::Matrix(y)) if (x.rows, x.cols) == (y.rows, y.cols) => {
+                    (Value::Matrix(x), Value::Matrix(y))
+                        if (x.rows, x.cols) == (y.rows, y.cols) =>
+                    {
                         let data = value::combine(g, &x.data, &y.data, sub);
                         Ok(Value::Matrix(Matrix::new(x.rows, x.cols, data)))
                     }
-                    (l, r) => Err(format!("cannot add or subtract {} and {}", l.describe(), r.describe())),
+                    (l, r) => Err(format!(
+                        "cannot add or subtract {} and {}",
+                        l.describe(),
+                        r.describe()
+                    )),
                 }
             }
             (BinOp::Mul(_), l, r) => match (l, r) {
@@ -189,9 +214,9 @@ impl Lowerer {
                 (Value::Scalar(s), Value::Vector(v)) | (Value::Vector(v), Value::Scalar(s)) => {
                     Ok(Value::Vector(value::scale(g, s, &v)))
                 }
-                (Value::Scalar(s), Value::Matrix(m)) | (Value::Matrix(m), Value::Scalar(s)) => {
-                    Ok(Value::Matrix(Matrix::new(m.rows, m.cols, value::scale(g, s, &m.data))))
-                }
+                (Value::Scalar(s), Value::Matrix(m)) | (Value::Matrix(m), Value::Scalar(s)) => Ok(
+                    Value::Matrix(Matrix::new(m.rows, m.cols, value::scale(g, s, &m.data))),
+                ),
                 (Value::Matrix(m), Value::Vector(v)) if m.cols == v.len() => {
                     Ok(Value::Vector(value::matvec(g, &m, &v)))
                 }
@@ -201,7 +226,11 @@ impl Lowerer {
                 (Value::Vector(_), Value::Vector(_)) => {
                     Err("cannot multiply two vectors: use `dot(a, b)` or `cross(a, b)`".into())
                 }
-                (l, r) => Err(format!("cannot multiply {} by {}", l.describe(), r.describe())),
+                (l, r) => Err(format!(
+                    "cannot multiply {} by {}",
+                    l.describe(),
+                    r.describe()
+                )),
             },
             (BinOp::Div(_), l, Value::Scalar(d)) => Ok(match l {
                 Value::Scalar(x) => Value::Scalar(g.quot(x, d)),
@@ -236,7 +265,9 @@ impl Lowerer {
                 arity(1)
             }
             "dot" | "cross" | "powi" => arity(2),
-            "diag" => (!args.is_empty()).then_some(()).ok_or_else(|| "`diag` needs entries".into()),
+            "diag" => (!args.is_empty())
+                .then_some(())
+                .ok_or_else(|| "`diag` needs entries".into()),
             "abs" => Err("`abs` is only allowed as a term of a constraint, e.g. \
                           `constraint c = abs(a) + abs(b) <= bound;`"
                 .into()),
@@ -262,46 +293,71 @@ impl Lowerer {
             "dot" | "cross" => {
                 let (a, b) = (self.eval(args[0])?, self.eval(args[1])?);
                 match (a, b) {
-                    (Value::Vector(a), Value::Vector(b)) if a.len() == b.len() && fname == "dot" => {
+                    (Value::Vector(a), Value::Vector(b))
+                        if a.len() == b.len() && fname == "dot" =>
+                    {
                         Value::Scalar(value::dot(&mut self.g, &a, &b))
                     }
                     (Value::Vector(a), Value::Vector(b)) if a.len() == 3 && b.len() == 3 => {
                         Value::Vector(value::cross(&mut self.g, &a, &b))
                     }
                     (a, b) => {
-                        let need = if fname == "dot" { "two vectors of equal length" } else { "two 3-vectors" };
+                        let need = if fname == "dot" {
+                            "two vectors of equal length"
+                        } else {
+                            "two 3-vectors"
+                        };
                         return self.fail(
                             c.span(),
-                            format!("`{fname}` needs {need}, found {} and {}", a.describe(), b.describe()),
+                            format!(
+                                "`{fname}` needs {need}, found {} and {}",
+                                a.describe(),
+                                b.describe()
+                            ),
                         );
                     }
                 }
             }
             "transpose" => match self.eval(args[0])? {
                 Value::Matrix(m) => Value::Matrix(value::transpose(&mut self.g, &m)),
-                other => return self.fail(args[0].span(), format!("cannot transpose {}", other.describe())),
+                other => {
+                    return self.fail(
+                        args[0].span(),
+                        format!("cannot transpose {}", other.describe()),
+                    );
+                }
             },
             "norm" => match self.eval(args[0])? {
                 Value::Vector(v) => {
                     let d = value::dot(&mut self.g, &v, &v);
                     Value::Scalar(self.g.sqrt(d))
                 }
-                other => return self.fail(args[0].span(), format!("`norm` needs a vector, found {}", other.describe())),
+                other => {
+                    return self.fail(
+                        args[0].span(),
+                        format!("`norm` needs a vector, found {}", other.describe()),
+                    );
+                }
             },
             "powi" => {
                 let x = self.scalar(args[0])?;
                 let n = match args[1] {
-                    Expr::Lit(syn::ExprLit { lit: Lit::Int(i), .. }) => i.base10_parse::<i32>().ok(),
+                    Expr::Lit(syn::ExprLit {
+                        lit: Lit::Int(i), ..
+                    }) => i.base10_parse::<i32>().ok(),
                     Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => match &*u.expr {
-                        Expr::Lit(syn::ExprLit { lit: Lit::Int(i), .. }) => {
-                            i.base10_parse::<i32>().ok().map(|n| -n)
-                        }
+                        Expr::Lit(syn::ExprLit {
+                            lit: Lit::Int(i), ..
+                        }) => i.base10_parse::<i32>().ok().map(|n| -n),
                         _ => None,
                     },
                     _ => None,
                 };
                 let Some(n) = n else {
-                    return self.fail(args[1].span(), "the exponent of `powi` must be an integer literal");
+                    return self.fail(
+                        args[1].span(),
+                        "the exponent of `powi` must be an integer literal",
+                    );
                 };
                 Value::Scalar(self.g.powi(x, n))
             }

@@ -22,9 +22,16 @@ pub(super) enum Entry {
     /// A value (parameter, `let`).
     Value(Value),
     /// `theta`, `torque`, `w`: indexable symbols.
-    Array { what: &'static str, len: usize, sym: fn(u32) -> Sym },
+    Array {
+        what: &'static str,
+        len: usize,
+        sym: fn(u32) -> Sym,
+    },
     /// A body or payload and its fields.
-    Fields { what: &'static str, fields: Vec<(&'static str, Value)> },
+    Fields {
+        what: &'static str,
+        fields: Vec<(&'static str, Value)>,
+    },
 }
 
 /// The state of lowering one spec.
@@ -36,9 +43,16 @@ pub(super) struct Lowerer {
     coordinates: Option<ArrayName>,
     inputs: Option<(ArrayName, Span)>,
     disturbance: Option<(ArrayName, DisturbanceTarget)>,
+    /// Where the disturbance's length is written.
+    disturbance_len: Option<Span>,
     gravity: Option<Vec<Id>>,
     bodies: Vec<RigidBody>,
-    payloads: Vec<(String, BoxPayload, crate::payload::Loads, crate::payload::Loads)>,
+    payloads: Vec<(
+        String,
+        BoxPayload,
+        crate::payload::Loads,
+        crate::payload::Loads,
+    )>,
     constraints: Vec<Constraint>,
 }
 
@@ -52,6 +66,7 @@ pub fn lower(spec: &Spec) -> Result<Model, Diagnostics> {
         coordinates: None,
         inputs: None,
         disturbance: None,
+        disturbance_len: None,
         gravity: None,
         bodies: Vec::new(),
         payloads: Vec::new(),
@@ -78,12 +93,16 @@ impl Lowerer {
         let key = name.to_string();
         if let Some((_, first)) = self.names.get(&key) {
             let line = first.start().line;
-            self.diags.error(name.span(), format!("`{key}` is already defined (line {line})"));
+            self.diags.error(
+                name.span(),
+                format!("`{key}` is already defined (line {line})"),
+            );
             return;
         }
         const RESERVED: [&str; 4] = ["ex", "ey", "ez", "pi"];
         if RESERVED.contains(&key.as_str()) {
-            self.diags.error(name.span(), format!("`{key}` is a built-in name"));
+            self.diags
+                .error(name.span(), format!("`{key}` is a built-in name"));
             return;
         }
         self.names.insert(key, (entry, name.span()));
@@ -93,7 +112,8 @@ impl Lowerer {
         match item {
             Item::Coordinates(d) => {
                 if self.coordinates.is_some() {
-                    self.diags.error(d.name.span(), "coordinates are declared twice");
+                    self.diags
+                        .error(d.name.span(), "coordinates are declared twice");
                     return;
                 }
                 self.coordinates = Some(self.array(d, "a coordinate vector", Sym::Coord));
@@ -118,10 +138,15 @@ impl Lowerer {
                     }
                 };
                 if self.disturbance.is_some() {
-                    self.diags.error(d.name.span(), "a disturbance is declared twice");
+                    self.diags
+                        .error(d.name.span(), "a disturbance is declared twice");
                     return;
                 }
-                self.disturbance = Some((self.array(d, "a disturbance vector", Sym::Disturbance), target));
+                self.disturbance = Some((
+                    self.array(d, "a disturbance vector", Sym::Disturbance),
+                    target,
+                ));
+                self.disturbance_len = Some(d.len_span);
             }
             Item::Parameter(ps) => {
                 for p in ps {
@@ -138,7 +163,8 @@ impl Lowerer {
                 if self.gravity.is_some() {
                     self.diags.error(e.span(), "gravity is declared twice");
                 } else if !self.bodies.is_empty() || !self.payloads.is_empty() {
-                    self.diags.error(e.span(), "declare gravity before the bodies and payloads");
+                    self.diags
+                        .error(e.span(), "declare gravity before the bodies and payloads");
                 } else if let Some(v) = self.vector(e, 3) {
                     self.gravity = Some(v);
                 }
@@ -150,22 +176,40 @@ impl Lowerer {
     }
 
     fn array(&mut self, d: &ArrayDecl, what: &'static str, sym: fn(u32) -> Sym) -> ArrayName {
-        self.define(&d.name, Entry::Array { what, len: d.len, sym });
-        ArrayName { name: d.name.to_string(), len: d.len }
+        self.define(
+            &d.name,
+            Entry::Array {
+                what,
+                len: d.len,
+                sym,
+            },
+        );
+        ArrayName {
+            name: d.name.to_string(),
+            len: d.len,
+        }
     }
 
     fn parameter(&mut self, p: &ast::Binding) {
         let Some(e) = &p.value else {
             self.diags.error(
                 p.name.span(),
-                format!("parameter `{}` has no value: write `parameter {} = …;`", p.name, p.name),
+                format!(
+                    "parameter `{}` has no value: write `parameter {} = …;`",
+                    p.name, p.name
+                ),
             );
             return;
         };
         let Some(v) = self.scalar(e) else { return };
-        let Some(default) = self.numeric(v, e.span()) else { return };
+        let Some(default) = self.numeric(v, e.span()) else {
+            return;
+        };
         let index = self.params.len() as u32;
-        self.params.push(Parameter { name: p.name.to_string(), default });
+        self.params.push(Parameter {
+            name: p.name.to_string(),
+            default,
+        });
         let var = self.g.var(Sym::Param(index).var());
         self.define(&p.name, Entry::Value(Value::Scalar(var)));
     }
@@ -178,28 +222,46 @@ impl Lowerer {
             mark[i] && matches!(n, crate::graph::Node::Var(v) if !params.contains(v))
         });
         if state_dependent {
-            return self.fail(span, "this must be a constant: it may only use numbers and parameters");
+            return self.fail(
+                span,
+                "this must be a constant: it may only use numbers and parameters",
+            );
         }
         let defaults: Vec<f64> = self.params.iter().map(|p| p.default).collect();
         Some(Tape::new(&self.g, &[x], &params).eval_f64(&defaults)[0])
     }
 
-    fn fields<'b>(&mut self, b: &'b Block, allowed: &[&str], required: &[&str]) -> HashMap<String, &'b Expr> {
+    fn fields<'b>(
+        &mut self,
+        b: &'b Block,
+        allowed: &[&str],
+        required: &[&str],
+    ) -> HashMap<String, &'b Expr> {
+        let kind = if b.shape.is_some() { "payload" } else { "body" };
         let mut out = HashMap::new();
         for f in &b.fields {
             let key = f.name.to_string();
             if !allowed.contains(&key.as_str()) {
                 self.diags.error(
                     f.name.span(),
-                    format!("unknown field `{key}` (expected one of: {})", allowed.join(", ")),
+                    format!(
+                        "unknown {kind} field `{key}` (expected one of: {})",
+                        allowed.join(", ")
+                    ),
                 );
             } else if out.insert(key.clone(), &f.value).is_some() {
-                self.diags.error(f.name.span(), format!("field `{key}` is given twice"));
+                self.diags
+                    .error(f.name.span(), format!("field `{key}` is given twice"));
             }
         }
         for r in required {
             if !out.contains_key(*r) {
-                self.diags.error(b.name.span(), format!("`{}` has no `{r}`", b.name));
+                let msg = format!(
+                    "{kind} `{}` has no `{r}` (required: {})",
+                    b.name,
+                    required.join(", ")
+                );
+                self.diags.error(b.name.span(), msg);
             }
         }
         out
@@ -211,11 +273,18 @@ impl Lowerer {
     }
 
     fn body(&mut self, b: &Block) {
-        let f = self.fields(b, &["mass", "inertia", "position", "frame"], &["mass", "position"]);
+        let f = self.fields(
+            b,
+            &["mass", "inertia", "position", "frame"],
+            &["mass", "position"],
+        );
         if f.contains_key("inertia") && !f.contains_key("frame") {
-            self.diags.error(b.name.span(), format!("`{}` has an inertia but no `frame`", b.name));
+            self.diags.error(
+                b.name.span(),
+                format!("`{}` has an inertia but no `frame`", b.name),
+            );
         }
-        let mass = f.get("mass").and_then(|e| self.positive(e));
+        let mass = f.get("mass").and_then(|e| self.positive(e, "mass"));
         let position = f.get("position").and_then(|e| self.vector(e, 3));
         let frame = match f.get("frame") {
             Some(e) => self.matrix(e, 3),
@@ -231,7 +300,9 @@ impl Lowerer {
                 Some(value::diag(&mut self.g, &[zero; 3]))
             }
         };
-        let (Some(mass), Some(position), Some(frame), Some(inertia)) = (mass, position, frame, inertia) else {
+        let (Some(mass), Some(position), Some(frame), Some(inertia)) =
+            (mass, position, frame, inertia)
+        else {
             return;
         };
         let fields = vec![
@@ -240,15 +311,33 @@ impl Lowerer {
             ("frame", Value::Matrix(frame.clone())),
             ("inertia", Value::Matrix(inertia.clone())),
         ];
-        self.define(&b.name, Entry::Fields { what: "a body", fields });
-        self.bodies.push(RigidBody { mass, inertia, position, frame });
+        self.define(
+            &b.name,
+            Entry::Fields {
+                what: "a body",
+                fields,
+            },
+        );
+        self.bodies.push(RigidBody {
+            mass,
+            inertia,
+            position,
+            frame,
+        });
     }
 
     /// A constant that must be positive at the defaults.
-    fn positive(&mut self, e: &Expr) -> Option<Id> {
+    fn positive(&mut self, e: &Expr, what: &str) -> Option<Id> {
         let x = self.scalar(e)?;
         let v = self.numeric(x, e.span())?;
-        if v > 0.0 { Some(x) } else { self.fail(e.span(), format!("must be positive (it is {v})")) }
+        if v > 0.0 {
+            Some(x)
+        } else {
+            self.fail(
+                e.span(),
+                format!("the {what} must be positive; at the defaults it is {v}"),
+            )
+        }
     }
 
     /// A constant, symmetric positive definite 3×3 inertia.
@@ -270,7 +359,9 @@ impl Lowerer {
         if !symmetric || m1 <= 0.0 || m2 <= 0.0 || m3 <= 0.0 {
             return self.fail(
                 e.span(),
-                format!("the inertia must be symmetric positive definite; at the defaults it is {a:?}"),
+                format!(
+                    "the inertia must be symmetric positive definite; at the defaults it is {a:?}"
+                ),
             );
         }
         Some(m)
@@ -279,11 +370,13 @@ impl Lowerer {
     fn payload(&mut self, b: &Block) {
         let all = ["density", "origin", "frame", "x", "y", "z"];
         let f = self.fields(b, &all, &all);
-        let density = f.get("density").and_then(|e| self.positive(e));
+        let density = f.get("density").and_then(|e| self.positive(e, "density"));
         let origin = f.get("origin").and_then(|e| self.vector(e, 3));
         let frame = f.get("frame").and_then(|e| self.matrix(e, 3));
-        let extent: Vec<Option<[Id; 2]>> =
-            ["x", "y", "z"].iter().map(|k| f.get(*k).and_then(|e| self.range(e))).collect();
+        let extent: Vec<Option<[Id; 2]>> = ["x", "y", "z"]
+            .iter()
+            .map(|k| f.get(*k).and_then(|e| self.range(e)))
+            .collect();
         let (Some(density), Some(origin), Some(frame), Some(x), Some(y), Some(z)) =
             (density, origin, frame, extent[0], extent[1], extent[2])
         else {
@@ -291,7 +384,12 @@ impl Lowerer {
         };
         let gravity = self.gravity();
         let n = self.coordinates.as_ref().map_or(0, |c| c.len);
-        let payload = BoxPayload { density, origin, frame, extent: [x, y, z] };
+        let payload = BoxPayload {
+            density,
+            origin,
+            frame,
+            extent: [x, y, z],
+        };
         let body = payload.rigid_body(&mut self.g);
         let loads = payload.loads(&mut self.g, &gravity, n);
         let integrands = payload.load_integrands(&mut self.g, &gravity, n);
@@ -303,9 +401,16 @@ impl Lowerer {
             ("force", Value::Vector(loads.force.clone())),
             ("moment", Value::Vector(loads.moment.clone())),
         ];
-        self.define(&b.name, Entry::Fields { what: "a payload", fields });
+        self.define(
+            &b.name,
+            Entry::Fields {
+                what: "a payload",
+                fields,
+            },
+        );
         self.bodies.push(body);
-        self.payloads.push((b.name.to_string(), payload, loads, integrands));
+        self.payloads
+            .push((b.name.to_string(), payload, loads, integrands));
     }
 
     /// `lo..hi` with constant bounds, `lo < hi` at the defaults.
@@ -319,16 +424,27 @@ impl Lowerer {
         let (lo, hi) = (self.scalar(lo), self.scalar(hi));
         let (lo, hi) = (lo?, hi?);
         let (a, b) = (self.numeric(lo, e.span())?, self.numeric(hi, e.span())?);
-        if a < b { Some([lo, hi]) } else { self.fail(e.span(), format!("empty range: {a} is not below {b}")) }
+        if a < b {
+            Some([lo, hi])
+        } else {
+            self.fail(e.span(), format!("empty range: {a} is not below {b}"))
+        }
     }
 
     fn constraint(&mut self, c: &ast::Constraint) {
         let mut terms = Vec::new();
         let smooth = self.abs_sum(&c.lhs, 1.0, &mut terms);
-        let bound = self.scalar(&c.rhs).and_then(|b| self.numeric(b, c.rhs.span()).map(|_| b));
-        let (Some(smooth), Some(bound)) = (smooth, bound) else { return };
+        let bound = self
+            .scalar(&c.rhs)
+            .and_then(|b| self.numeric(b, c.rhs.span()).map(|_| b));
+        let (Some(smooth), Some(bound)) = (smooth, bound) else {
+            return;
+        };
         if terms.len() > 4 {
-            self.diags.error(c.lhs.span(), "at most 4 `abs` terms per constraint (2⁴ smooth pieces)");
+            self.diags.error(
+                c.lhs.span(),
+                "at most 4 `abs` terms per constraint (2⁴ smooth pieces)",
+            );
             return;
         }
         let g = &mut self.g;
@@ -349,17 +465,39 @@ impl Lowerer {
                 for (k, &(w, a)) in terms.iter().enumerate() {
                     let wa = g.prod(w, a);
                     let negative = signs >> (terms.len() - 1 - k) & 1 == 1;
-                    v = if negative { g.diff(v, wa) } else { g.sum(v, wa) };
+                    v = if negative {
+                        g.diff(v, wa)
+                    } else {
+                        g.sum(v, wa)
+                    };
                     label.push(if negative { '-' } else { '+' });
                 }
-                let name = if terms.is_empty() { name.clone() } else { format!("{name}[{label}]") };
+                let name = if terms.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{name}[{label}]")
+                };
                 Piece { name, value: v }
             })
             .collect();
-        if self.names.contains_key(&name) {
-            self.diags.error(c.name.span(), format!("`{name}` is already defined"));
+        if let Some((_, first)) = self.names.get(&name) {
+            let line = first.start().line;
+            self.diags.error(
+                c.name.span(),
+                format!("`{name}` is already defined (line {line})"),
+            );
+        } else if self.constraints.iter().any(|k| k.name == name) {
+            self.diags.error(
+                c.name.span(),
+                format!("constraint `{name}` is already defined"),
+            );
         }
-        self.constraints.push(Constraint { name, measure, bound, pieces });
+        self.constraints.push(Constraint {
+            name,
+            measure,
+            bound,
+            pieces,
+        });
     }
 
     /// Splits `sign · e` into smooth part + Σ wₖ |aₖ| (`terms` gets `(wₖ, aₖ)`);
@@ -368,8 +506,15 @@ impl Lowerer {
     fn abs_sum(&mut self, e: &Expr, sign: f64, terms: &mut Vec<(Id, Id)>) -> Option<Id> {
         match e {
             Expr::Paren(p) => self.abs_sum(&p.expr, sign, terms),
+            Expr::Unary(u) if matches!(u.op, syn::UnOp::Neg(_)) => {
+                self.abs_sum(&u.expr, -sign, terms)
+            }
             Expr::Binary(b) if matches!(b.op, BinOp::Add(_) | BinOp::Sub(_)) => {
-                let rsign = if matches!(b.op, BinOp::Sub(_)) { -sign } else { sign };
+                let rsign = if matches!(b.op, BinOp::Sub(_)) {
+                    -sign
+                } else {
+                    sign
+                };
                 let l = self.abs_sum(&b.left, sign, terms);
                 let r = self.abs_sum(&b.right, rsign, terms);
                 let (l, r) = (l?, r?);
@@ -378,8 +523,11 @@ impl Lowerer {
             Expr::Binary(b) if contains_abs(e) && matches!(b.op, BinOp::Mul(_) | BinOp::Div(_)) => {
                 // weight · abs(…), abs(…) · weight or abs(…) / weight
                 let div = matches!(b.op, BinOp::Div(_));
-                let (abs_side, weight_side) =
-                    if contains_abs(&b.left) { (&b.left, &b.right) } else { (&b.right, &b.left) };
+                let (abs_side, weight_side) = if contains_abs(&b.left) {
+                    (&b.left, &b.right)
+                } else {
+                    (&b.right, &b.left)
+                };
                 if div && contains_abs(&b.right) || contains_abs(weight_side) {
                     return self.not_smooth(e);
                 }
@@ -391,7 +539,12 @@ impl Lowerer {
                 // sign · w · (smooth + Σ c|x|) = |w| · (sign' · smooth + Σ sign'·c|x|)
                 // with sign' = sign · sgn(w): recurse with sign', scale by |w|.
                 let g = &mut self.g;
-                let w = if div { let one = g.constant(1.0); g.quot(one, w) } else { w };
+                let w = if div {
+                    let one = g.constant(1.0);
+                    g.quot(one, w)
+                } else {
+                    w
+                };
                 let abs_w = if wv < 0.0 { g.neg(w) } else { w };
                 let before = terms.len();
                 let s = self.abs_sum(abs_side, sign * wv.signum(), terms)?;
@@ -405,8 +558,9 @@ impl Lowerer {
                 if sign < 0.0 {
                     return self.fail(
                         e.span(),
-                        "the constraint is not smooth after lowering: `-abs(…) <= bound` is not convex \
-                         in its argument and has no equivalent set of smooth pieces",
+                        "this constraint cannot be split into smooth pieces: with a negative weight, \
+                         `abs(a)` makes it an either-or of the `±a` pieces instead of all of them \
+                         (`abs` terms need positive weights)",
                     );
                 }
                 if c.args.len() != 1 {
@@ -432,8 +586,8 @@ impl Lowerer {
     fn not_smooth<T>(&mut self, e: &Expr) -> Option<T> {
         self.fail(
             e.span(),
-            "the constraint is not smooth after lowering: `abs` may only appear in a sum of \
-             terms `weight * abs(…)` with constant weights",
+            "this constraint cannot be split into smooth pieces: `abs` may only appear in a sum \
+             of terms `weight * abs(…)` or `abs(…) / weight` with constant positive weights",
         )
     }
 
@@ -442,28 +596,42 @@ impl Lowerer {
         let whole = spec.name.span();
         let n = self.coordinates.as_ref().map_or(0, |c| c.len);
         if self.coordinates.is_none() {
-            self.diags.error(whole, "the model declares no `coordinates`");
+            self.diags
+                .error(whole, "the model declares no `coordinates`");
         }
         match &self.inputs {
             Some((i, span)) if i.len != n => {
-                let msg = format!("{} inputs for {n} coordinates: one generalised force per coordinate", i.len);
+                let msg = format!(
+                    "{} inputs for {n} coordinates: one generalised force per coordinate",
+                    i.len
+                );
                 self.diags.error(*span, msg);
             }
             Some(_) => {}
             None => self.diags.error(whole, "the model declares no `inputs`"),
         }
-        if let Some((d, _)) = &self.disturbance
+        if let (Some((d, _)), Some(span)) = (&self.disturbance, self.disturbance_len)
             && d.len != n
         {
-            let msg = format!("the disturbance `{}` has {} entries; it needs {n}", d.name, d.len);
-            self.diags.error(whole, msg);
+            let msg = format!(
+                "the disturbance `{}` has {} entries for {n} coordinates: one per coordinate",
+                d.name, d.len
+            );
+            self.diags.error(span, msg);
         }
-        if self.bodies.is_empty() {
+        // Only when none is written: a body with errors has been reported.
+        if !spec
+            .items
+            .iter()
+            .any(|i| matches!(i, Item::Body(_) | Item::Payload(_)))
+        {
             self.diags.error(whole, "the model has no bodies");
         }
-        let (Some(coordinates), Some((inputs, _)), true) =
-            (self.coordinates.clone(), self.inputs.clone(), self.diags.is_empty())
-        else {
+        let (Some(coordinates), Some((inputs, _)), true) = (
+            self.coordinates.clone(),
+            self.inputs.clone(),
+            self.diags.is_empty(),
+        ) else {
             return Err(self.diags);
         };
         let gravity = self.gravity();
@@ -514,8 +682,16 @@ impl Lowerer {
             .payloads
             .iter()
             .map(|(name, p, _, _)| {
-                let mut loads = || crate::payload::Loads { force: take(3), moment: take(3) };
-                PayloadLoads { name: name.clone(), loads: loads(), integrands: loads(), extent: p.extent }
+                let mut loads = || crate::payload::Loads {
+                    force: take(3),
+                    moment: take(3),
+                };
+                PayloadLoads {
+                    name: name.clone(),
+                    loads: loads(),
+                    integrands: loads(),
+                    extent: p.extent,
+                }
             })
             .collect();
         let constraints = self
@@ -528,9 +704,17 @@ impl Lowerer {
                     .pieces
                     .iter()
                     .zip(values)
-                    .map(|(p, value)| Piece { name: p.name.clone(), value })
+                    .map(|(p, value)| Piece {
+                        name: p.name.clone(),
+                        value,
+                    })
                     .collect();
-                Constraint { name: c.name.clone(), measure, bound: c.bound, pieces }
+                Constraint {
+                    name: c.name.clone(),
+                    measure,
+                    bound: c.bound,
+                    pieces,
+                }
             })
             .collect();
         let model = Model {

@@ -1,6 +1,13 @@
 //! The spec language: syntax tree, parser, diagnostics, lowering.
 //!
-//! See `docs/spec-language.md` for the language itself.
+//! A spec (`model Name { … }`, Rust-token syntax) declares coordinates,
+//! inputs, an optional disturbance, parameters, `let`s, bodies, box payloads
+//! and constraints; [`parse_str`] / [`parse_tokens`] turn it into an
+//! [`ast::Spec`] and [`lower`] into a [`Model`](crate::Model), collecting every
+//! error as a [`Diagnostic`]. The user documentation of the language — every
+//! item, field, expression form, built-in and type rule, the abs-sum lowering
+//! of constraints, and what the generated type offers — is
+//! `docs/spec-language.md` at the repository root.
 
 pub mod ast;
 mod diagnostic;

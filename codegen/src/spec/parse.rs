@@ -96,7 +96,10 @@ impl Parse for Item {
             input.parse::<Token![let]>()?;
             let name = input.parse()?;
             input.parse::<Token![=]>()?;
-            Item::Let(Binding { name, value: Some(input.parse()?) })
+            Item::Let(Binding {
+                name,
+                value: Some(input.parse()?),
+            })
         } else if look.peek(kw::gravity) {
             input.parse::<kw::gravity>()?;
             input.parse::<Token![=]>()?;
@@ -134,7 +137,11 @@ impl Parse for ArrayDecl {
         if len == 0 {
             return Err(syn::Error::new(lit.span(), "the length must be at least 1"));
         }
-        Ok(ArrayDecl { name, len, len_span: lit.span() })
+        Ok(ArrayDecl {
+            name,
+            len,
+            len_span: lit.span(),
+        })
     }
 }
 
@@ -163,7 +170,12 @@ fn parse_block(input: ParseStream, name: Ident, shape: Option<Ident>) -> syn::Re
         }
         content.parse::<Token![,]>()?;
     }
-    Ok(Block { name, shape, fields, close: brace.span.close() })
+    Ok(Block {
+        name,
+        shape,
+        fields,
+        close: brace.span.close(),
+    })
 }
 
 fn parse_constraint(input: ParseStream) -> syn::Result<Constraint> {
@@ -171,9 +183,11 @@ fn parse_constraint(input: ParseStream) -> syn::Result<Constraint> {
     input.parse::<Token![=]>()?;
     let expr: Expr = input.parse()?;
     match expr {
-        Expr::Binary(b) if matches!(b.op, BinOp::Le(_)) => {
-            Ok(Constraint { name, lhs: *b.left, rhs: *b.right })
-        }
+        Expr::Binary(b) if matches!(b.op, BinOp::Le(_)) => Ok(Constraint {
+            name,
+            lhs: *b.left,
+            rhs: *b.right,
+        }),
         other => Err(syn::Error::new_spanned(
             other,
             "a constraint has the form `name = quantity <= bound`",

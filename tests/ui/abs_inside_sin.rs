@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/abs_inside_sin.vitrum");
+
+fn main() {}

@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/disturbance_length.vitrum");
+
+fn main() {}

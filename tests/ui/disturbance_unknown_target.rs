@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/disturbance_unknown_target.vitrum");
+
+fn main() {}

@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/duplicate_name.vitrum");
+
+fn main() {}

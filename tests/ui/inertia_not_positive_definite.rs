@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/inertia_not_positive_definite.vitrum");
+
+fn main() {}

@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/inputs_count.vitrum");
+
+fn main() {}

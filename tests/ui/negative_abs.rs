@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/negative_abs.vitrum");
+
+fn main() {}

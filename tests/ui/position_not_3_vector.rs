@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/position_not_3_vector.vitrum");
+
+fn main() {}

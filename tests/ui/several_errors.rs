@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/several_errors.vitrum");
+
+fn main() {}

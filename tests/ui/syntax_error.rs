@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/syntax_error.vitrum");
+
+fn main() {}

@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/unknown_function.vitrum");
+
+fn main() {}

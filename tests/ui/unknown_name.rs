@@ -1,0 +1,3 @@
+vitrum::include_model!("ui/specs/unknown_name.vitrum");
+
+fn main() {}
