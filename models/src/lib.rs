@@ -4,3 +4,12 @@
 //!   (`youbot_glass.vitrum`, DESIGN.md §2).
 
 vitrum::include_model!("youbot_glass.vitrum");
+
+/// The case-study scenario (`youbot_glass.toml`): the nominal time-optimal
+/// transfer of DESIGN.md §2–§3 with τ = 45 kPa.
+pub const YOUBOT_GLASS_SCENARIO: &str = include_str!("../youbot_glass.toml");
+
+/// The case study with Table I's literal τ = 45 MPa
+/// (`youbot_glass_table.toml`), under which the strain constraint is
+/// inactive (DESIGN.md §7).
+pub const YOUBOT_GLASS_TABLE_SCENARIO: &str = include_str!("../youbot_glass_table.toml");

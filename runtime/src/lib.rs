@@ -6,9 +6,16 @@
 //! dynamics `ṡ = f(s, w) + G v` of DESIGN.md §2, their Jacobians and Hessians,
 //! payload loads and smooth constraint pieces, all generic over [`Scalar`] so
 //! that the same code evaluates on `f64` and on rigorous [`Interval`]s.
+//! [`ocp`] transcribes the nominal time-optimal problem by multiple shooting
+//! ([`rk4`]) and [`sqp`] solves it.
 #![allow(non_snake_case)]
 
 mod model;
+pub mod nlp;
+pub mod ocp;
+pub mod rk4;
+pub mod scenario;
+pub mod sqp;
 
 pub use model::{Model, Parameters};
 pub use vitrum_macros::{include_model, model};

@@ -14,7 +14,10 @@ pub trait Parameters: Clone + Default + core::fmt::Debug {
 
     /// The value of the parameter called `name`.
     fn by_name(&self, name: &str) -> Option<f64> {
-        Self::NAMES.iter().position(|n| *n == name).map(|i| self.get(i))
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| self.get(i))
     }
 
     /// Sets the parameter called `name`; `false` if there is none.

@@ -1,0 +1,10 @@
+//! The nominal time-optimal OCP: problem, multiple-shooting transcription,
+//! solution with the between-node check.
+
+pub mod problem;
+mod solution;
+mod transcription;
+
+pub use problem::{Bound, OcpSpec, PathConstraints};
+pub use solution::{NominalSolution, Trajectory, resimulate, solve_nominal};
+pub use transcription::MultipleShooting;

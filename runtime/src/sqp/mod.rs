@@ -1,0 +1,124 @@
+//! Sequential quadratic programming for [`Nlp`](crate::nlp::Nlp)s, with QP
+//! subproblems solved by Clarabel.
+
+mod bfgs;
+mod qp;
+mod solver;
+
+pub use solver::solve;
+
+/// How an SQP solve ended. A solve never panics on a bad problem: it returns
+/// one of these, with a message in [`SqpResult::message`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SqpStatus {
+    /// KKT residual below the tolerance.
+    Solved,
+    /// The linearised constraints became inconsistent (the problem is most
+    /// likely infeasible from here).
+    Infeasible,
+    /// The iteration limit was reached.
+    MaxIterations,
+    /// NaN/∞ in the model, a failed QP, or no merit decrease along the step.
+    NumericalError,
+}
+
+/// Where the QP Hessian comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HessianStrategy {
+    /// The problem's exact element Hessians ([`Nlp::lagrangian_hessians`](crate::nlp::Nlp::lagrangian_hessians)),
+    /// eigenvalues mirrored to be ≥ `min_curvature`; falls back to BFGS if the
+    /// problem has none.
+    #[default]
+    Exact,
+    /// Damped BFGS per element.
+    Bfgs,
+}
+
+/// Settings of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpSettings {
+    /// Stop when stationarity and complementarity (∞-norm) are below this …
+    pub tolerance: f64,
+    /// … and the largest constraint violation is below this.
+    pub feasibility_tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Hessian of the QPs.
+    pub hessian: HessianStrategy,
+    /// Smallest eigenvalue of an exact Hessian block after mirroring.
+    pub min_curvature: f64,
+    /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
+    pub initial_hessian: f64,
+    /// Added to the diagonal of the QP Hessian (keeps variables outside all
+    /// elements bounded).
+    pub regularization: f64,
+    /// Initial ℓ₁ penalty (raised to twice the largest multiplier as needed).
+    pub initial_penalty: f64,
+    /// ℓ₁ penalty of the elastic QP used when the linearised constraints are
+    /// inconsistent.
+    pub elastic_penalty: f64,
+    /// Armijo constant of the line search.
+    pub armijo: f64,
+    /// Smallest step length tried before giving up.
+    pub min_step: f64,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        SqpSettings {
+            tolerance: 1e-6,
+            feasibility_tolerance: 1e-9,
+            max_iterations: 300,
+            hessian: HessianStrategy::Exact,
+            min_curvature: 1e-4,
+            initial_hessian: 1.0,
+            regularization: 1e-8,
+            initial_penalty: 1.0,
+            elastic_penalty: 100.0,
+            armijo: 1e-4,
+            min_step: 1e-10,
+        }
+    }
+}
+
+/// One line of the iteration log.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct IterationLog {
+    /// Iteration number (0-based).
+    pub iteration: usize,
+    /// φ at the iterate.
+    pub objective: f64,
+    /// KKT residual at the iterate.
+    pub kkt_residual: f64,
+    /// Largest constraint violation at the iterate.
+    pub constraint_violation: f64,
+    /// ‖d‖∞ of the QP step.
+    pub step: f64,
+    /// Accepted step length (0 on the final line).
+    pub alpha: f64,
+    /// Interior-point iterations of the QP.
+    pub qp_iterations: u32,
+}
+
+/// The outcome of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpResult {
+    /// How it ended.
+    pub status: SqpStatus,
+    /// The last iterate.
+    pub x: Vec<f64>,
+    /// φ there.
+    pub objective: f64,
+    /// Multipliers of `(g, h)` from the last QP.
+    pub multipliers: Vec<f64>,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// KKT residual at `x`.
+    pub kkt_residual: f64,
+    /// Largest constraint violation at `x`.
+    pub constraint_violation: f64,
+    /// Why it stopped, when not solved.
+    pub message: String,
+}
