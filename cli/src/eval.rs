@@ -14,7 +14,12 @@ pub struct EvalArgs {
     #[arg(long, conflicts_with = "model")]
     spec: Option<PathBuf>,
     /// The state s = (θ, θ̇, u), comma-separated, SI units.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        required = true
+    )]
     state: Vec<f64>,
     /// The disturbance w (default 0).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
@@ -29,18 +34,27 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     let view = match (&args.model, &args.spec) {
         (_, Some(path)) => ModelView::Spec(Box::new(compile_file(path)?)),
         (Some(name), None) => ModelView::built_in(name)?,
-        (None, None) => return Err("name a built-in model (e.g. `youbot-glass`) or pass `--spec FILE`".into()),
+        (None, None) => {
+            return Err("name a built-in model (e.g. `youbot-glass`) or pass `--spec FILE`".into());
+        }
     };
     let (ns, nw, _) = view.dims();
     if args.state.len() != ns {
-        return Err(format!("--state needs {ns} values (θ, θ̇, u), got {}", args.state.len()));
+        return Err(format!(
+            "--state needs {ns} values (θ, θ̇, u), got {}",
+            args.state.len()
+        ));
     }
     let w = args.w.clone().unwrap_or_else(|| vec![0.0; nw]);
     if w.len() != nw {
         return Err(format!("--w needs {nw} values, got {}", w.len()));
     }
     let out = evaluate(&view, &args.state, &w);
-    let text = if args.json { serde_json::to_string(&out) } else { serde_json::to_string_pretty(&out) };
+    let text = if args.json {
+        serde_json::to_string(&out)
+    } else {
+        serde_json::to_string_pretty(&out)
+    };
     println!("{}", text.map_err(|e| e.to_string())?);
     Ok(())
 }
@@ -63,8 +77,11 @@ pub fn evaluate(view: &ModelView, s: &[f64], w: &[f64]) -> Value {
     for (name, value) in measures.iter().zip(view.call("measures", s, w)) {
         out.insert(name.clone(), json!(value));
     }
-    let constraints: Map<String, Value> =
-        pieces.iter().cloned().zip(view.call("constraints", s, w).into_iter().map(|v| json!(v))).collect();
+    let constraints: Map<String, Value> = pieces
+        .iter()
+        .cloned()
+        .zip(view.call("constraints", s, w).into_iter().map(|v| json!(v)))
+        .collect();
     out.insert("constraints".into(), Value::Object(constraints));
     out.insert("jac_s".into(), rows(view.call("jac_s", s, w), ns));
     Value::Object(out)

@@ -9,7 +9,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "vitrum", version, about = "Time-optimal, robust MPC for arms carrying fragile payloads")]
+#[command(
+    name = "vitrum",
+    version,
+    about = "Time-optimal, robust MPC for arms carrying fragile payloads"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -31,7 +31,10 @@ impl ModelView {
     pub fn built_in(name: &str) -> Result<Self, String> {
         match name {
             "youbot-glass" => Ok(ModelView::YoubotGlass(Default::default())),
-            _ => Err(format!("unknown model `{name}` (built-in models: {})", BUILT_IN.join(", "))),
+            _ => Err(format!(
+                "unknown model `{name}` (built-in models: {})",
+                BUILT_IN.join(", ")
+            )),
         }
     }
 

@@ -9,7 +9,11 @@ fn vitrum(args: &[&str]) -> (bool, String, String) {
         .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .output()
         .expect("run vitrum");
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+    (
+        out.status.success(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
 }
 
 const START: &str = "0,0,0.5,0,0,0,0,4.699014525,0";
@@ -23,7 +27,17 @@ fn eval(args: &[&str]) -> Value {
 #[test]
 fn eval_prints_every_field() {
     let v = eval(&["eval", "youbot-glass", "--state", START, "--json"]);
-    for key in ["f", "gamma", "h", "M", "F", "sigma_x", "sigma_y", "constraints", "jac_s"] {
+    for key in [
+        "f",
+        "gamma",
+        "h",
+        "M",
+        "F",
+        "sigma_x",
+        "sigma_y",
+        "constraints",
+        "jac_s",
+    ] {
         assert!(v.get(key).is_some(), "missing `{key}` in {v}");
     }
     assert_eq!(v["f"].as_array().unwrap().len(), 9);
@@ -35,10 +49,20 @@ fn eval_prints_every_field() {
 
 #[test]
 fn eval_of_the_spec_file_matches_the_compiled_model() {
-    let args = ["--state", "0.3,-0.2,1.1,0.5,-1.0,2.0,1.0,-3.0,0.4", "--w", "0.1,0,-0.2", "--json"];
+    let args = [
+        "--state",
+        "0.3,-0.2,1.1,0.5,-1.0,2.0,1.0,-3.0,0.4",
+        "--w",
+        "0.1,0,-0.2",
+        "--json",
+    ];
     let compiled = eval(&[&["eval", "youbot-glass"][..], &args].concat());
-    let interpreted = eval(&[&["eval", "--spec", "models/youbot_glass.vitrum"][..], &args].concat());
-    assert_eq!(compiled, interpreted, "interpreter and generated code must agree");
+    let interpreted =
+        eval(&[&["eval", "--spec", "models/youbot_glass.vitrum"][..], &args].concat());
+    assert_eq!(
+        compiled, interpreted,
+        "interpreter and generated code must agree"
+    );
 }
 
 #[test]
@@ -60,7 +84,13 @@ fn expand_prints_rust_or_located_errors() {
     let (ok, stdout, stderr) = vitrum(&["expand", bad.to_str().unwrap()]);
     assert!(!ok, "a bad spec must fail");
     assert!(stdout.is_empty());
-    assert!(stderr.contains("bad.vitrum:4:20: error: unknown name `m`"), "{stderr}");
-    assert!(stderr.contains("    body b { mass: m, position: q[0] * ez }"), "{stderr}");
+    assert!(
+        stderr.contains("bad.vitrum:4:20: error: unknown name `m`"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("    body b { mass: m, position: q[0] * ez }"),
+        "{stderr}"
+    );
     assert!(stderr.contains("^"), "{stderr}");
 }

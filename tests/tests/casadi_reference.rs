@@ -19,7 +19,8 @@ fn floats(v: &Value) -> Vec<f64> {
 
 #[test]
 fn matches_the_casadi_reference() {
-    let text = std::fs::read_to_string(workspace_file("bench/casadi/reference_values.json")).expect("reference file");
+    let text = std::fs::read_to_string(workspace_file("bench/casadi/reference_values.json"))
+        .expect("reference file");
     let cases: Vec<Value> = serde_json::from_str(&text).expect("json");
     assert!(cases.len() >= 10);
     let m = YoubotGlass::default();
@@ -50,7 +51,10 @@ fn matches_the_casadi_reference() {
             assert_eq!(reference.len(), values.len(), "{key}");
             let scale = reference.iter().map(|v| v.abs()).fold(1.0, f64::max);
             for (a, b) in values.iter().zip(&reference) {
-                assert!(close(*a / scale, *b / scale, 1e-9), "{key}: {values:?} vs CasADi {reference:?} at s = {s:?}");
+                assert!(
+                    close(*a / scale, *b / scale, 1e-9),
+                    "{key}: {values:?} vs CasADi {reference:?} at s = {s:?}"
+                );
             }
         }
         assert!(close(energy[1], floats(&case["Ep"])[0], 1e-9));

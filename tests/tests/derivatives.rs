@@ -41,7 +41,9 @@ fn check_jacobian(
         let fd = central_difference(value, z, j, H);
         for (i, d) in fd.iter().enumerate() {
             let a = analytic[i * cols + (j - first)];
-            let row_scale = (0..cols).map(|k| analytic[i * cols + k].abs()).fold(1.0, f64::max);
+            let row_scale = (0..cols)
+                .map(|k| analytic[i * cols + k].abs())
+                .fold(1.0, f64::max);
             assert!(
                 (a - d).abs() <= TOL * row_scale,
                 "{name}[{i}][{j}] = {a:e}, finite difference {d:e} (row scale {row_scale:e}) at z = {z:?}"
@@ -52,7 +54,9 @@ fn check_jacobian(
 
 fn z(seed: u64) -> Vec<Vec<f64>> {
     let mut r = rng(seed);
-    (0..STATES).map(|_| [state(&mut r).as_slice(), disturbance(&mut r).as_slice()].concat()).collect()
+    (0..STATES)
+        .map(|_| [state(&mut r).as_slice(), disturbance(&mut r).as_slice()].concat())
+        .collect()
 }
 
 #[test]
@@ -101,16 +105,28 @@ fn constraint_derivatives_match_finite_differences() {
             assert_symmetric(block, NZ);
             // The s-columns against ∂c/∂s; w-columns against ∂²c/∂w∂z by
             // differencing c twice.
-            let grad_s = |z: &[f64]| at(M::constraint_jac, np * NS)(z)[k * NS..(k + 1) * NS].to_vec();
-            let s_rows: Vec<f64> = (0..NS).flat_map(|i| block[i * NZ..i * NZ + NZ].to_vec()).collect();
-            check_jacobian(&format!("∇²{}", M::CONSTRAINTS[k]), &grad_s, &s_rows, 0..NZ, &z);
+            let grad_s =
+                |z: &[f64]| at(M::constraint_jac, np * NS)(z)[k * NS..(k + 1) * NS].to_vec();
+            let s_rows: Vec<f64> = (0..NS)
+                .flat_map(|i| block[i * NZ..i * NZ + NZ].to_vec())
+                .collect();
+            check_jacobian(
+                &format!("∇²{}", M::CONSTRAINTS[k]),
+                &grad_s,
+                &s_rows,
+                0..NZ,
+                &z,
+            );
             let ck = |z: &[f64]| vec![c(z)[k]];
             for i in NS..NZ {
                 for j in 0..NZ {
                     let dci = |z: &[f64]| central_difference(ck, z, i, 1e-4);
                     let fd = central_difference(dci, &z, j, 1e-4)[0];
                     let a = block[i * NZ + j];
-                    assert!((a - fd).abs() <= 1e-4 * a.abs().max(1.0), "w-block {k} [{i}][{j}]: {a} vs {fd}");
+                    assert!(
+                        (a - fd).abs() <= 1e-4 * a.abs().max(1.0),
+                        "w-block {k} [{i}][{j}]: {a} vs {fd}"
+                    );
                 }
             }
         }
@@ -120,7 +136,11 @@ fn constraint_derivatives_match_finite_differences() {
 fn assert_symmetric(block: &[f64], n: usize) {
     for i in 0..n {
         for j in 0..i {
-            assert_eq!(block[i * n + j], block[j * n + i], "Hessian not symmetric at ({i}, {j})");
+            assert_eq!(
+                block[i * n + j],
+                block[j * n + i],
+                "Hessian not symmetric at ({i}, {j})"
+            );
         }
     }
 }

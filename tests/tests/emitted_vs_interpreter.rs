@@ -15,7 +15,8 @@ type M = YoubotGlass;
 fn compiled() -> Compiled {
     let path = workspace_file("models/youbot_glass.vitrum");
     let src = std::fs::read_to_string(&path).expect("spec file");
-    vitrum_codegen::compile_str(&src).unwrap_or_else(|d| panic!("{}", d.render(&src, "youbot_glass.vitrum")))
+    vitrum_codegen::compile_str(&src)
+        .unwrap_or_else(|d| panic!("{}", d.render(&src, "youbot_glass.vitrum")))
 }
 
 /// Calls the generated function `name` (point `r` only for `load_integrands`).
@@ -41,7 +42,12 @@ fn emitted<S: Scalar>(name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) {
 }
 
 fn compare<S: Scalar>(c: &Compiled, s: &[S], w: &[S], r: &[S]) {
-    let params: Vec<S> = c.model.params.iter().map(|p| S::from_f64(p.default)).collect();
+    let params: Vec<S> = c
+        .model
+        .params
+        .iter()
+        .map(|p| S::from_f64(p.default))
+        .collect();
     let mut work = Vec::new();
     for f in &c.functions.functions {
         let mut inputs = [s, w, &params].concat();
@@ -52,7 +58,11 @@ fn compare<S: Scalar>(c: &Compiled, s: &[S], w: &[S], r: &[S]) {
         f.tape.eval(&inputs, &mut interpreted, &mut work);
         let mut generated = vec![S::from_f64(0.0); f.n_out()];
         emitted(f.name, s, w, r, &mut generated);
-        assert_eq!(interpreted, generated, "`{}` differs between tape and emitted code", f.name);
+        assert_eq!(
+            interpreted, generated,
+            "`{}` differs between tape and emitted code",
+            f.name
+        );
     }
 }
 
@@ -82,6 +92,10 @@ fn agree_on_intervals() {
 fn function_names_match_the_trait() {
     let c = compiled();
     let names: Vec<&str> = c.functions.functions.iter().map(|f| f.name).collect();
-    assert_eq!(names.len(), 14, "every generated function is compared: {names:?}");
+    assert_eq!(
+        names.len(),
+        14,
+        "every generated function is compared: {names:?}"
+    );
     assert_eq!(c.functions.hessian_rows, M::HESSIAN_ROWS);
 }

@@ -48,7 +48,15 @@ fn sample(r: &mut impl RngExt, b: &[Interval]) -> Vec<f64> {
 
 /// Checks `points` samples in each of `boxes` boxes; returns the number of
 /// point evaluations.
-fn check(name: &str, fi: Eval<Interval>, ff: Eval<f64>, n: usize, boxes: usize, points: usize, radius: f64) -> usize {
+fn check(
+    name: &str,
+    fi: Eval<Interval>,
+    ff: Eval<f64>,
+    n: usize,
+    boxes: usize,
+    points: usize,
+    radius: f64,
+) -> usize {
     let m = M::default();
     let mut r = rng(40 + n as u64);
     let mut enclosure = vec![Interval::point(0.0); n];
@@ -82,9 +90,25 @@ fn intervals_enclose_sampled_points() {
         total += check("dynamics", M::dynamics, M::dynamics, NS, 100, 100, radius);
         total += check("jac_s", M::jac_s, M::jac_s, NS * NS, 100, 100, radius);
         total += check("hessians", M::hessians, M::hessians, nh, 100, 100, radius);
-        total += check("constraints", M::constraints, M::constraints, nc, 100, 100, radius);
+        total += check(
+            "constraints",
+            M::constraints,
+            M::constraints,
+            nc,
+            100,
+            100,
+            radius,
+        );
         total += check("measures", M::measures, M::measures, 2, 100, 100, radius);
-        total += check("constraint_hessians", M::constraint_hessians, M::constraint_hessians, nc * nz * nz, 20, 50, radius);
+        total += check(
+            "constraint_hessians",
+            M::constraint_hessians,
+            M::constraint_hessians,
+            nc * nz * nz,
+            20,
+            50,
+            radius,
+        );
     }
     assert!(total >= 100_000, "only {total} sampled points");
 }

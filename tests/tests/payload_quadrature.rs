@@ -35,7 +35,11 @@ fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
 fn exact_integrals_match_quadrature() {
     let m = YoubotGlass::default();
     let p = &m.params;
-    let extent = [(-p.c3 / 2.0, p.c3 / 2.0), (0.0, p.c1), (-p.c2 / 2.0, p.c2 / 2.0)];
+    let extent = [
+        (-p.c3 / 2.0, p.c3 / 2.0),
+        (0.0, p.c1),
+        (-p.c2 / 2.0, p.c2 / 2.0),
+    ];
     // 6 points per axis integrate degree ≤ 11 exactly; the integrand is quadratic.
     let rule = gauss_legendre(6);
     let total: f64 = rule.iter().map(|(_, w)| w).sum();

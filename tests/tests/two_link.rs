@@ -46,14 +46,20 @@ fn matches_the_closed_form() {
         let g11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
         let g12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
         let g22 = m2 * l2 * l2;
-        let coriolis = [-m2 * l1 * l2 * s2 * (2.0 * d1 * d2 + d2 * d2), m2 * l1 * l2 * s2 * d1 * d1];
+        let coriolis = [
+            -m2 * l1 * l2 * s2 * (2.0 * d1 * d2 + d2 * d2),
+            m2 * l1 * l2 * s2 * d1 * d1,
+        ];
         let gravity = [
             g * ((m1 + m2) * l1 * q1.cos() + m2 * l2 * (q1 + q2).cos()),
             g * m2 * l2 * (q1 + q2).cos(),
         ];
         let expected_h = [-coriolis[0] - gravity[0], -coriolis[1] - gravity[1]];
         for (a, b) in gamma.iter().zip([g11, g12, g12, g22]) {
-            assert!((a - b).abs() < 1e-12, "Γ = {gamma:?}, expected [{g11}, {g12}, {g12}, {g22}]");
+            assert!(
+                (a - b).abs() < 1e-12,
+                "Γ = {gamma:?}, expected [{g11}, {g12}, {g12}, {g22}]"
+            );
         }
         for (a, b) in h.iter().zip(expected_h) {
             assert!((a - b).abs() < 1e-12, "h = {h:?}, expected {expected_h:?}");

@@ -20,9 +20,15 @@ fn mass_matrix_is_symmetric_positive_definite() {
         let s = state(&mut r);
         let g = eval(|m, s, w, o| m.mass_matrix(s, w, o), &s, 9);
         let a = nalgebra::Matrix3::from_row_slice(&g);
-        assert!((a - a.transpose()).abs().max() <= 1e-15 * a.abs().max(), "Γ not symmetric at {s:?}");
+        assert!(
+            (a - a.transpose()).abs().max() <= 1e-15 * a.abs().max(),
+            "Γ not symmetric at {s:?}"
+        );
         let eig = a.symmetric_eigen().eigenvalues;
-        assert!(eig.min() > 0.0, "Γ not positive definite at {s:?}: eigenvalues {eig:?}");
+        assert!(
+            eig.min() > 0.0,
+            "Γ not positive definite at {s:?}: eigenvalues {eig:?}"
+        );
     }
 }
 
@@ -38,7 +44,10 @@ fn gravity_holding_torque_keeps_the_arm_at_rest() {
         }
         let f = eval(|m, s, w, o| m.dynamics(s, w, o), &s, 9);
         for (i, a) in f[3..6].iter().enumerate() {
-            assert!(a.abs() < 1e-12, "θ̈{i} = {a} at rest under u = −h, s = {s:?}");
+            assert!(
+                a.abs() < 1e-12,
+                "θ̈{i} = {a} at rest under u = −h, s = {s:?}"
+            );
         }
     }
 }
@@ -48,7 +57,10 @@ fn design_sanity_values_at_the_start_pose() {
     // DESIGN.md §2: θ = (0, 0, 0.5), θ̇ = 0, u = gravity-holding torque.
     let mut s = [0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let h = eval(|m, s, w, o| m.bias(s, w, o), &s, 3);
-    assert!((-h[1] - 4.699).abs() < 5e-4 && h[0].abs() < 1e-12 && h[2].abs() < 1e-12, "h = {h:?}");
+    assert!(
+        (-h[1] - 4.699).abs() < 5e-4 && h[0].abs() < 1e-12 && h[2].abs() < 1e-12,
+        "h = {h:?}"
+    );
     s[6..9].copy_from_slice(&[-h[0], -h[1], -h[2]]);
     let sigma = eval(|m, s, w, o| m.measures(s, w, o), &s, 2);
     assert!((sigma[0] - 31.6e3).abs() < 0.05e3, "σx = {}", sigma[0]);

@@ -42,10 +42,16 @@ pub fn central_difference(f: impl Fn(&[f64]) -> Vec<f64>, x: &[f64], j: usize, h
     let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
     xp[j] += h;
     xm[j] -= h;
-    f(&xp).iter().zip(f(&xm)).map(|(p, m)| (p - m) / (2.0 * h)).collect()
+    f(&xp)
+        .iter()
+        .zip(f(&xm))
+        .map(|(p, m)| (p - m) / (2.0 * h))
+        .collect()
 }
 
 /// The path of a file in the workspace.
 pub fn workspace_file(rel: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(rel)
 }
