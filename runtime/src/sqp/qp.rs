@@ -107,6 +107,12 @@ impl Qp {
             .verbose(false)
             .presolve_enable(false)
             .max_iter(200)
+            // Tighter than Clarabel's defaults: the SQP's KKT test (1e-6)
+            // reads the QP's multipliers, so they must be accurate well below it.
+            .tol_gap_abs(1e-11)
+            .tol_gap_rel(1e-11)
+            .tol_feas(1e-11)
+            .tol_ktratio(1e-9)
             .build()
             .expect("valid Clarabel settings");
         Qp {
