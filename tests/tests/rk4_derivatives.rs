@@ -6,7 +6,7 @@ mod common;
 use common::{rng, state};
 use rand::RngExt;
 use vitrum::Model;
-use vitrum::rk4::{Rk4, Rk4Work, n_params};
+use vitrum::rk4::{Rk4, Rk4Work, Trace, n_params};
 use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
@@ -89,8 +89,10 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
         let mut s = vec![0.0; NS * np];
         end(&m, &rk4, &p, Some(&mut s), &mut work);
         work.record = false;
+        let mut trace = Trace::default();
+        work.swap_trace(&mut trace);
         let mut hess = vec![0.0; np * np];
-        rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &work, |_, _| None, &mut hess);
+        rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &trace, |_, _| None, &mut hess);
         let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
         for j in 0..np {
             let h = 1e-5 * p[j].abs().max(1.0);

@@ -14,7 +14,7 @@
 use super::problem::{OcpSpec, PathConstraints};
 use crate::Model;
 use crate::nlp::{Element, Nlp};
-use crate::rk4::{Rk4, Rk4Work, n_params};
+use crate::rk4::{Rk4, Rk4Work, Trace, n_params};
 
 /// The multiple-shooting NLP of a model and an OCP.
 pub struct MultipleShooting<'m, M: Model> {
@@ -29,6 +29,10 @@ pub struct MultipleShooting<'m, M: Model> {
     x_end: Vec<f64>,
     c_buf: Vec<f64>,
     cjac_buf: Vec<f64>,
+    /// Forward traces of every piece at `traced_x` (from the last Jacobian
+    /// evaluation), reused by the exact Hessian.
+    traces: Vec<Trace>,
+    traced_x: Vec<f64>,
 }
 
 /// Index helpers of the variable vector.
@@ -92,6 +96,8 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
         let np = n_params::<M>();
         MultipleShooting {
             model,
+            traces: vec![Trace::default(); spec.pieces],
+            traced_x: Vec::new(),
             spec,
             rk4,
             work: Rk4Work::new::<M>(),
@@ -238,6 +244,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         let mut path_entry = self.spec.pieces * ns * (np + 1);
         let steps = self.spec.steps_per_piece;
         let mode = self.spec.path_constraints;
+        self.work.record = jacobian.is_some();
         for k in 0..self.spec.pieces {
             let s_k = &x[Self::s(k)..Self::s(k) + ns];
             let v_k = &x[Self::v(k)..Self::v(k) + nq];
@@ -301,6 +308,9 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     row += nc;
                 },
             );
+            if self.work.record {
+                self.work.swap_trace(&mut self.traces[k]);
+            }
             let s_next = &x[Self::s(k + 1)..Self::s(k + 1) + ns];
             for i in 0..ns {
                 values[k * ns + i] = self.x_end[i] - s_next[i];
@@ -314,19 +324,29 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 }
             }
         }
+        if self.work.record {
+            self.work.record = false;
+            self.traced_x.clear();
+            self.traced_x.extend_from_slice(x);
+        }
     }
 
     /// Per piece: the second-order adjoint of RK4 with the defect
     /// multipliers ([`Rk4::lagrangian_hessian`]) plus the generated
     /// constraint Hessians at the node and inner steps.
     fn lagrangian_hessians(&mut self, x: &[f64], z: &[f64], blocks: &mut [Vec<f64>]) -> bool {
-        let (ns, nq, nc, nz) = (M::NS, M::NQ, self.n_pieces(), M::NS + M::NW);
+        let (ns, nc, nz) = (M::NS, self.n_pieces(), M::NS + M::NW);
         let np = n_params::<M>();
         let t = x[self.t()];
         let n_eq = self.n_eq();
         let zero_w = vec![0.0; M::NW];
         let mut chess = vec![0.0; nc * nz * nz];
         let mode = self.spec.path_constraints;
+        if self.traced_x != x {
+            let mut c = vec![0.0; self.n_eq() + self.n_ineq()];
+            let mut j = vec![0.0; self.jacobian_structure().len()];
+            self.constraints(x, &mut c, Some(&mut j));
+        }
         let node_rows = |k: usize| {
             if k > 0 && mode != PathConstraints::Off {
                 nc
@@ -360,7 +380,6 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             block.clear();
             block.resize(np * np, 0.0);
             let s_k = &x[Self::s(k)..Self::s(k) + ns];
-            let v_k = &x[Self::v(k)..Self::v(k) + nq];
             let first = n_eq + self.first_row(k);
             if node_rows(k) > 0 {
                 let mu = &z[first..first + nc];
@@ -378,19 +397,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     }
                 }
             }
-            self.work.record = true;
             let rk4 = self.rk4;
-            rk4.piece(
-                self.model,
-                s_k,
-                v_k,
-                t,
-                &mut self.x_end,
-                Some(&mut self.sens[..]),
-                &mut self.work,
-                |_, _, _| {},
-            );
-            self.work.record = false;
             let lambda = &z[k * ns..(k + 1) * ns];
             let step_first = first + node_rows(k);
             let (model, scale, cjac) = (self.model, &self.piece_scale, &mut self.cjac_buf);
@@ -398,7 +405,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 model,
                 t,
                 lambda,
-                &self.work,
+                &self.traces[k],
                 |j, xj| {
                     (mode == PathConstraints::Steps).then(|| {
                         let mu = &z[step_first + (j - 1) * nc..step_first + j * nc];

@@ -10,13 +10,14 @@
 //! `μᵀc(x_j)` after inner steps), and the sum above gives the Hessian from
 //! the generated `∇²f` with no finite differences.
 
-use super::{Rk4, Rk4Work, n_params};
+use super::{Rk4, Trace, n_params};
 use crate::Model;
 
 impl Rk4 {
     /// `∇²_p (λᵀ x_end + Σⱼ μⱼᵀ c(x_j))` (p = (x₀, v, T), row-major
-    /// `np × np`, added to `out`) for the piece that [`Rk4::piece`] last
-    /// integrated with `work.record` set and sensitivities on.
+    /// `np × np`, added to `out`) for a piece that [`Rk4::piece`] integrated
+    /// with `record` set and sensitivities on (its trace taken with
+    /// [`Rk4Work::swap_trace`](super::Rk4Work::swap_trace)).
     ///
     /// `path(j, x_j)` gives, for an inner step j, the gradient and Hessian
     /// (NS and NS × NS) of the multiplier-weighted path constraints there.
@@ -25,14 +26,13 @@ impl Rk4 {
         m: &M,
         t: f64,
         lambda: &[f64],
-        work: &Rk4Work,
+        trace: &Trace,
         mut path: impl FnMut(usize, &[f64]) -> Option<(Vec<f64>, Vec<f64>)>,
         out: &mut [f64],
     ) {
         let (ns, nq, np) = (M::NS, M::NQ, n_params::<M>());
         let nz = ns + M::NW;
         let rows = M::HESSIAN_ROWS;
-        let trace = &work.trace;
         assert_eq!(
             trace.y.len(),
             self.steps * 4 * ns,

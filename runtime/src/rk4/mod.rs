@@ -31,12 +31,20 @@ pub struct Rk4Work {
 /// input y, its sensitivity Y = ∂y/∂p and A = ∂f/∂s(y), and the state and
 /// sensitivity after each step.
 #[derive(Clone, Debug, Default)]
-struct Trace {
+pub struct Trace {
     y: Vec<f64>,
     dy: Vec<f64>,
     a: Vec<f64>,
     x: Vec<f64>,
     dx: Vec<f64>,
+}
+
+impl Rk4Work {
+    /// Exchanges the recorded trace of the last piece with `other` (so a
+    /// caller can keep one trace per piece without reallocating).
+    pub fn swap_trace(&mut self, other: &mut Trace) {
+        std::mem::swap(&mut self.trace, other);
+    }
 }
 
 impl Trace {
