@@ -1,7 +1,9 @@
-//! `vitrum`: evaluate, expand and (soon) solve Vitrum models.
+//! `vitrum`: evaluate, expand and solve Vitrum models.
 
 mod eval;
 mod expand;
+mod figures;
+mod nominal;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +25,8 @@ struct Cli {
 enum Command {
     /// Evaluate a model's functions at one state and print them as JSON.
     Eval(eval::EvalArgs),
+    /// Solve the nominal time-optimal OCP of a scenario; write JSON, CSV and figures.
+    Nominal(nominal::NominalArgs),
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -34,6 +38,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Eval(args) => eval::run(&args),
+        Command::Nominal(args) => nominal::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

@@ -94,3 +94,151 @@ fn expand_prints_rust_or_located_errors() {
     );
     assert!(stderr.contains("^"), "{stderr}");
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("vitrum-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn nominal_writes_json_csv_and_figures() {
+    let dir = temp_dir("nominal");
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = vitrum(&["nominal", "--no-strain", "--out", out.to_str().unwrap()]);
+    assert!(ok, "vitrum nominal failed: {stderr}");
+    assert!(stdout.contains("status: "), "{stdout}");
+    assert!(stderr.contains("path constraints: off"), "{stderr}");
+    assert!(
+        stderr.contains("iter") && stderr.contains("kkt"),
+        "{stderr}"
+    );
+
+    let text = std::fs::read_to_string(out.join("nominal.json")).expect("nominal.json");
+    let v: Value = serde_json::from_str(&text).expect("one JSON object");
+    for key in [
+        "status",
+        "message",
+        "T",
+        "iterations",
+        "solve_seconds",
+        "kkt_residual",
+        "max_defect",
+        "max_sigma_x",
+        "max_sigma_y",
+        "tau",
+        "max_violation_between_nodes",
+        "nodes",
+    ] {
+        assert!(v.get(key).is_some(), "missing `{key}` in {v}");
+    }
+    let status = v["status"].as_str().unwrap();
+    assert!(
+        ["solved", "infeasible", "max-iterations", "numerical-error"].contains(&status),
+        "{status}"
+    );
+    assert_eq!(v["tau"].as_f64(), Some(45e3));
+    let t = v["T"].as_f64().unwrap();
+    assert!(t > 0.0 && t <= 10.0, "T = {t}");
+    let nodes = &v["nodes"];
+    assert_eq!(nodes["t"].as_array().unwrap().len(), 11);
+    let s = nodes["s"].as_array().unwrap();
+    assert_eq!((s.len(), s[0].as_array().unwrap().len()), (11, 9));
+    let controls = nodes["v"].as_array().unwrap();
+    assert_eq!(
+        (controls.len(), controls[0].as_array().unwrap().len()),
+        (10, 3)
+    );
+
+    let csv = std::fs::read_to_string(out.join("nominal_trajectory.csv")).expect("CSV");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "t,theta1,theta2,theta3,theta_dot1,theta_dot2,theta_dot3,u1,u2,u3,v1,v2,v3,sigma_x,sigma_y"
+        )
+    );
+    // N = 10 pieces × 10 steps × 10 substeps, plus t = 0.
+    assert_eq!(lines.count(), 1001);
+    for stem in ["nominal_theta", "nominal_u", "nominal_sigma"] {
+        let png = std::fs::read(out.join(format!("{stem}.png"))).expect("PNG");
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "{stem}.png");
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).expect("SVG");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("<text"),
+            "{stem}.svg"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn nominal_reports_bad_scenarios_with_their_place() {
+    let dir = temp_dir("bad-scenario");
+    let good = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/youbot_glass.toml"
+    ))
+    .unwrap();
+    let run = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = dir.join("out");
+        let (ok, stdout, stderr) = vitrum(&[
+            "nominal",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!ok, "a bad scenario must fail: {stdout}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        assert!(!out.join("nominal.json").exists());
+        stderr
+    };
+
+    let stderr = run(
+        "empty_bound.toml",
+        &good.replace("[-1.13, 1.57]", "[1.57, -1.13]"),
+    );
+    assert!(
+        stderr.contains(
+            "empty_bound.toml:21:25: error: bounds.theta[1]: empty bound: lo = 1.57 > hi = -1.13"
+        ),
+        "{stderr}"
+    );
+    assert!(stderr.contains("^^^^^^^^^^^^^"), "{stderr}");
+
+    let stderr = run(
+        "unknown_model.toml",
+        &good.replace("model = \"youbot-glass\"", "model = \"two-link\""),
+    );
+    assert!(
+        stderr.contains(
+            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass)"
+        ),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("4 | model = \"two-link\"\n  |         ^^^^^^^^^^"),
+        "{stderr}"
+    );
+
+    let stderr = run("typo.toml", &good.replace("[initial]", "[initail]"));
+    assert!(stderr.contains("typo.toml:"), "{stderr}");
+    assert!(stderr.contains("unknown field `initail`"), "{stderr}");
+
+    let missing = dir.join("missing.toml");
+    let out = dir.join("out");
+    let (ok, _, stderr) = vitrum(&[
+        "nominal",
+        "--scenario",
+        missing.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("cannot read the scenario file"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -11,7 +11,8 @@ use vitrum_models::YoubotGlass;
 
 fn solve(path_constraints: PathConstraints) -> (YoubotGlass, NominalSolution) {
     let mut m = YoubotGlass::default();
-    let scenario = Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
+    let scenario =
+        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let mut spec = scenario.resolve(&mut m).unwrap();
     spec.path_constraints = path_constraints;
     let sol = solve_nominal(&m, spec, &SqpSettings::default(), 10, |_| {});
@@ -20,26 +21,46 @@ fn solve(path_constraints: PathConstraints) -> (YoubotGlass, NominalSolution) {
 
 /// IPOPT's T* for the same transcription (`bench/ipopt/nominal_reference.json`).
 fn ipopt_time(variant: &str) -> f64 {
-    let text = std::fs::read_to_string(workspace_file("bench/ipopt/nominal_reference.json")).unwrap();
+    let text =
+        std::fs::read_to_string(workspace_file("bench/ipopt/nominal_reference.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v[variant]["T_star"].as_f64().unwrap()
 }
 
 fn check_nodes(m: &YoubotGlass, sol: &NominalSolution) {
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
-    assert!(sol.kkt_residual <= 1e-6, "KKT residual {}", sol.kkt_residual);
-    assert!(sol.max_defect <= 1e-9, "continuity defect {}", sol.max_defect);
+    assert!(
+        sol.kkt_residual <= 1e-6,
+        "KKT residual {}",
+        sol.kkt_residual
+    );
+    assert!(
+        sol.max_defect <= 1e-9,
+        "continuity defect {}",
+        sol.max_defect
+    );
     let bounds = [(-2.95, 2.95), (-1.13, 1.57), (-2.88, 2.88)];
     let torque = [10.0, 10.0, 1.0];
     let tol = 1e-9;
     for s in &sol.node_s {
         for i in 0..3 {
-            assert!(s[i] >= bounds[i].0 - tol && s[i] <= bounds[i].1 + tol, "θ{i} = {} out of bounds", s[i]);
-            assert!(s[6 + i].abs() <= torque[i] + tol, "u{i} = {} out of bounds", s[6 + i]);
+            assert!(
+                s[i] >= bounds[i].0 - tol && s[i] <= bounds[i].1 + tol,
+                "θ{i} = {} out of bounds",
+                s[i]
+            );
+            assert!(
+                s[6 + i].abs() <= torque[i] + tol,
+                "u{i} = {} out of bounds",
+                s[6 + i]
+            );
         }
     }
     for v in &sol.node_v {
-        assert!(v.iter().all(|x| x.abs() <= 20.0 + tol), "v = {v:?} out of bounds");
+        assert!(
+            v.iter().all(|x| x.abs() <= 20.0 + tol),
+            "v = {v:?} out of bounds"
+        );
     }
     let _ = m;
 }
@@ -51,12 +72,19 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     let mut pieces = vec![0.0; YoubotGlass::CONSTRAINTS.len()];
     for s in &sol.node_s {
         m.constraints(s, &[0.0; 3], &mut pieces);
-        assert!(pieces.iter().all(|c| *c <= 1e-6), "strain piece violated at a node: {pieces:?}");
+        assert!(
+            pieces.iter().all(|c| *c <= 1e-6),
+            "strain piece violated at a node: {pieces:?}"
+        );
     }
     // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
     let reference = ipopt_time("a");
-    assert!((sol.time - reference).abs() <= 5e-3 * reference, "T = {}, IPOPT {reference}", sol.time);
+    assert!(
+        (sol.time - reference).abs() <= 5e-3 * reference,
+        "T = {}, IPOPT {reference}",
+        sol.time
+    );
 }
 
 #[test]
@@ -64,7 +92,15 @@ fn unstrained_solve_converges() {
     let (m, sol) = solve(PathConstraints::Off);
     check_nodes(&m, &sol);
     // Without the strain constraint the plate is strained far above τ.
-    assert!(sol.max_measures[0] > 1.3 * sol.bounds[0], "σx max {}", sol.max_measures[0]);
+    assert!(
+        sol.max_measures[0] > 1.3 * sol.bounds[0],
+        "σx max {}",
+        sol.max_measures[0]
+    );
     let reference = ipopt_time("b");
-    assert!((sol.time - reference).abs() <= 5e-3 * reference, "T = {}, IPOPT {reference}", sol.time);
+    assert!(
+        (sol.time - reference).abs() <= 5e-3 * reference,
+        "T = {}, IPOPT {reference}",
+        sol.time
+    );
 }

@@ -1,0 +1,212 @@
+//! Line figures as PNG and SVG, drawn by plotters in pure Rust: the text is
+//! rasterised by ab_glyph from the DejaVu Sans font embedded in the binary
+//! (`cli/assets/DejaVuSans.ttf`, Bitstream Vera licence), so no system font
+//! or C library is needed.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// DejaVu Sans (see `cli/assets/DejaVuSans-LICENSE.txt`).
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Size of every figure, in pixels (PNG) or user units (SVG).
+const SIZE: (u32, u32) = (960, 540);
+
+/// One curve, with its values at the shooting nodes marked.
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// The curve (finely sampled).
+    pub points: Vec<(f64, f64)>,
+    /// Points marked with a dot (the nodes).
+    pub markers: Vec<(f64, f64)>,
+}
+
+/// A horizontal reference line (a bound).
+pub struct Level {
+    /// Legend text.
+    pub name: String,
+    /// Its height.
+    pub y: f64,
+}
+
+/// A figure: curves against time and horizontal lines.
+pub struct Figure {
+    /// Title.
+    pub caption: String,
+    /// Label of the x axis.
+    pub x_label: String,
+    /// Label of the y axis.
+    pub y_label: String,
+    /// The curves.
+    pub series: Vec<Series>,
+    /// The horizontal lines.
+    pub levels: Vec<Level>,
+    /// Legend text of the markers (`None`: no legend entry).
+    pub marker_label: Option<String>,
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+];
+const LEVEL_COLOR: RGBColor = RGBColor(214, 39, 40);
+
+/// Registers the embedded font as plotters' `sans-serif` (once).
+fn ensure_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok =
+        *REGISTERED.get_or_init(|| register_font("sans-serif", FontStyle::Normal, FONT).is_ok());
+    if ok {
+        Ok(())
+    } else {
+        Err("the embedded font DejaVuSans.ttf cannot be read".into())
+    }
+}
+
+/// Writes `figure` to `dir/stem.png` and `dir/stem.svg`; returns both paths.
+pub fn render(figure: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
+    ensure_font()?;
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    let fail = |path: &Path, e: Box<dyn Error>| format!("cannot draw `{}`: {e}", path.display());
+    draw(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure).map_err(|e| fail(&png, e))?;
+    draw(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure).map_err(|e| fail(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+/// `[lo, hi]` of the finite values, padded by 5 % (a unit interval around a
+/// constant; `[0, 1]` without finite values).
+fn range(values: impl Iterator<Item = f64>, pad: bool) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    if hi - lo <= 1e-12 * lo.abs().max(1.0) {
+        return (lo - 0.5, hi + 0.5);
+    }
+    let margin = if pad { 0.05 * (hi - lo) } else { 0.0 };
+    (lo - margin, hi + margin)
+}
+
+fn finite(points: &[(f64, f64)]) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
+    points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    figure: &Figure,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let all = || {
+        figure
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().chain(&s.markers))
+    };
+    let (x0, x1) = range(all().map(|p| p.0), false);
+    let (y0, y1) = range(
+        all().map(|p| p.1).chain(figure.levels.iter().map(|l| l.y)),
+        true,
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&figure.caption, ("sans-serif", 24))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(&figure.x_label)
+        .y_desc(&figure.y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()?;
+    for level in &figure.levels {
+        let style = LEVEL_COLOR.stroke_width(2);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, level.y), (x1, level.y)],
+                10,
+                6,
+                style,
+            ))?
+            .label(&level.name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], style));
+    }
+    for (i, series) in figure.series.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                finite(&series.points),
+                color.stroke_width(2),
+            ))?
+            .label(&series.name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(2)));
+        chart.draw_series(finite(&series.markers).map(|p| Circle::new(p, 4, color.filled())))?;
+    }
+    if let Some(label) = &figure.marker_label {
+        // A legend entry only (the markers are drawn with their curves).
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+            .label(label)
+            .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// A tick label: plotters' `{:.1}`-style text without a trailing `.0`.
+fn tick(v: f64) -> String {
+    let text = format!("{}", (v * 1e6).round() / 1e6 + 0.0);
+    if text.len() > 9 {
+        format!("{v:.3e}")
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_padded_and_never_empty() {
+        assert_eq!(range([1.0, 3.0].into_iter(), false), (1.0, 3.0));
+        assert_eq!(range([1.0, 3.0].into_iter(), true), (0.9, 3.1));
+        assert_eq!(range([2.0, 2.0].into_iter(), true), (1.5, 2.5));
+        assert_eq!(range([f64::NAN].into_iter(), true), (0.0, 1.0));
+        assert_eq!(
+            (tick(70.0), tick(0.30000000000000004), tick(-0.0)),
+            ("70".into(), "0.3".into(), "0".into())
+        );
+    }
+}

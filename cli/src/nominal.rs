@@ -1,0 +1,449 @@
+//! `vitrum nominal`: solve the nominal time-optimal OCP of a scenario and
+//! write `nominal.json`, the finely re-simulated trajectory as CSV and the
+//! figures (DESIGN.md §3, §6).
+
+use crate::figures::{self, Figure, Level, Series};
+use crate::view::BUILT_IN;
+use clap::Args;
+use serde_json::{Map, Value, json};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vitrum::Model;
+use vitrum::ocp::{NominalSolution, PathConstraints, solve_nominal};
+use vitrum::scenario::{Scenario, ScenarioError};
+use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
+
+/// RK4 substeps per integrator step of the re-simulation between the nodes.
+const SUBSTEPS: usize = 10;
+
+/// The name under which the built-in scenario is reported.
+const BUILT_IN_SCENARIO: &str = "youbot_glass.toml (built in)";
+
+/// Arguments of `vitrum nominal`.
+#[derive(Args)]
+pub struct NominalArgs {
+    /// The scenario file (TOML); default: the built-in youBot + glass case study.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Drop the path (strain) constraints.
+    #[arg(long)]
+    no_strain: bool,
+    /// Directory for nominal.json, nominal_trajectory.csv and the figures.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Runs `vitrum nominal`.
+pub fn run(args: &NominalArgs) -> Result<(), String> {
+    let (scenario, text) = match &args.scenario {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|source| {
+                ScenarioError::Read {
+                    path: path.clone(),
+                    source,
+                }
+                .to_string()
+            })?;
+            let name = path.display().to_string();
+            (
+                Scenario::from_toml_str(&text, &name).map_err(|e| e.to_string())?,
+                text,
+            )
+        }
+        None => {
+            let text = vitrum_models::YOUBOT_GLASS_SCENARIO;
+            let scenario =
+                Scenario::from_toml_str(text, BUILT_IN_SCENARIO).map_err(|e| e.to_string())?;
+            (scenario, text.to_owned())
+        }
+    };
+    match scenario.model.as_str() {
+        "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
+        other => Err(unknown_model(&scenario, &text, other)),
+    }
+}
+
+/// The located error for a `model = "…"` that is not built in.
+fn unknown_model(scenario: &Scenario, text: &str, name: &str) -> String {
+    let path = scenario.source_path().unwrap_or("<scenario>");
+    let message = format!(
+        "model: unknown model `{name}` (built-in models: {})",
+        BUILT_IN.join(", ")
+    );
+    let Some((line, column, source, width)) = model_value_place(text) else {
+        return format!("{path}: error: {message}");
+    };
+    let gutter = line.to_string().len();
+    let indent = " ".repeat(column - 1);
+    format!(
+        "{path}:{line}:{column}: error: {message}\n{:gutter$} |\n{line} | {source}\n{:gutter$} | {indent}{}",
+        "",
+        "",
+        "^".repeat(width)
+    )
+}
+
+/// `(line, column, line text, width)` of the value of the top-level
+/// `model = …` key (1-based line and column, in characters).
+fn model_value_place(text: &str) -> Option<(usize, usize, &str, usize)> {
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            return None; // past the top-level keys
+        }
+        let key = trimmed
+            .strip_prefix("model")
+            .or_else(|| trimmed.strip_prefix("\"model\""));
+        let Some(rest) = key.map(str::trim_start) else {
+            continue;
+        };
+        let Some(value) = rest.strip_prefix('=').map(str::trim_start) else {
+            continue;
+        };
+        let start = line.len() - value.len();
+        let width = match value.chars().next() {
+            Some(q @ ('"' | '\'')) => value[1..].find(q).map_or(value.len(), |end| end + 2),
+            _ => value.find(char::is_whitespace).unwrap_or(value.len()),
+        };
+        let column = line[..start].chars().count() + 1;
+        let width = value[..width].chars().count().max(1);
+        return Some((i + 1, column, line.trim_end_matches('\r'), width));
+    }
+    None
+}
+
+/// Resolves the scenario on `model`, solves, writes every output.
+fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Result<(), String> {
+    let mut spec = scenario.resolve(&mut model).map_err(|e| e.to_string())?;
+    if args.no_strain {
+        spec.path_constraints = PathConstraints::Off;
+    }
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
+
+    let source = scenario.source_path().unwrap_or("<scenario>");
+    eprintln!(
+        "vitrum nominal: {} ({source}), N = {} pieces × {} RK4 steps, path constraints: {}",
+        scenario.model,
+        spec.pieces,
+        spec.steps_per_piece,
+        constraints_name(spec.path_constraints),
+    );
+    eprintln!(
+        "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}",
+        "iter", "objective", "kkt", "violation", "step", "alpha", "qp"
+    );
+    let settings = SqpSettings::default();
+    let started = Instant::now();
+    let solution = solve_nominal(&model, spec.clone(), &settings, SUBSTEPS, |log| {
+        progress(log)
+    });
+    let solve_seconds = started.elapsed().as_secs_f64();
+
+    let fine_steps = spec.steps_per_piece * SUBSTEPS;
+    let report = report_json::<M>(&solution, solve_seconds);
+    let json_path = args.out.join("nominal.json");
+    let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    write(&json_path, &(json_text + "\n"))?;
+    let csv_path = args.out.join("nominal_trajectory.csv");
+    write(&csv_path, &trajectory_csv::<M>(&solution, fine_steps))?;
+    let mut written = vec![json_path, csv_path];
+    for (stem, figure) in figures_of(&model, &solution) {
+        written.extend(figures::render(&figure, &args.out, stem)?);
+    }
+
+    print_summary::<M>(&solution, solve_seconds, &written);
+    Ok(())
+}
+
+fn constraints_name(p: PathConstraints) -> &'static str {
+    match p {
+        PathConstraints::Nodes => "at the nodes",
+        PathConstraints::Steps => "at every RK4 step",
+        PathConstraints::Off => "off",
+    }
+}
+
+/// One line per SQP iteration on stderr.
+fn progress(log: &IterationLog) {
+    eprintln!(
+        "{:>4}  {:>12.6}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {:>8.4}  {:>4}",
+        log.iteration,
+        log.objective,
+        log.kkt_residual,
+        log.constraint_violation,
+        log.step,
+        log.alpha,
+        log.qp_iterations
+    );
+}
+
+fn status_name(status: SqpStatus) -> String {
+    serde_json::to_value(status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_else(|| format!("{status:?}"))
+}
+
+fn measure_index<M: Model>(name: &str) -> Option<usize> {
+    M::MEASURES.iter().position(|m| *m == name)
+}
+
+/// The strength τ: the bound of σx (of the first constraint for a model
+/// without σx).
+fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
+    let k = measure_index::<M>("sigma_x").unwrap_or(0);
+    solution.bounds.get(k).copied()
+}
+
+/// `nominal.json`.
+fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Value {
+    let mut out = Map::new();
+    out.insert("status".into(), json!(status_name(solution.status)));
+    let message = (solution.status != SqpStatus::Solved || !solution.message.is_empty())
+        .then(|| solution.message.clone());
+    out.insert("message".into(), json!(message));
+    out.insert("T".into(), json!(solution.time));
+    out.insert("iterations".into(), json!(solution.iterations));
+    out.insert("solve_seconds".into(), json!(solve_seconds));
+    out.insert("kkt_residual".into(), json!(solution.kkt_residual));
+    out.insert("max_defect".into(), json!(solution.max_defect));
+    for (name, value) in M::MEASURES.iter().zip(&solution.max_measures) {
+        out.insert(format!("max_{name}"), json!(value));
+    }
+    out.insert("tau".into(), json!(tau::<M>(solution)));
+    out.insert(
+        "max_violation_between_nodes".into(),
+        json!(solution.max_violation_between_nodes),
+    );
+    out.insert(
+        "nodes".into(),
+        json!({"t": solution.node_t, "s": tidy(&solution.node_s), "v": tidy(&solution.node_v)}),
+    );
+    Value::Object(out)
+}
+
+/// The rows with `-0` written as `0`.
+fn tidy(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    rows.iter()
+        .map(|r| r.iter().map(|x| x + 0.0).collect())
+        .collect()
+}
+
+/// The CSV header: t, θ, θ̇, u, v (the piece's control) and the measures.
+fn csv_header<M: Model>() -> String {
+    let mut columns = vec!["t".to_owned()];
+    for part in ["theta", "theta_dot", "u", "v"] {
+        columns.extend((1..=M::NQ).map(|i| format!("{part}{i}")));
+    }
+    columns.extend(M::MEASURES.iter().map(|m| m.to_string()));
+    columns.join(",")
+}
+
+/// The fine trajectory as CSV; `fine_steps` RK4 steps per piece.
+fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> String {
+    let fine = &solution.fine;
+    let mut text = csv_header::<M>();
+    text.push('\n');
+    let zero = vec![0.0; M::NQ];
+    for (i, ((t, s), m)) in fine.t.iter().zip(&fine.s).zip(&fine.measures).enumerate() {
+        // Sample i > 0 ends a step of piece (i − 1) / fine_steps.
+        let piece = i.saturating_sub(1) / fine_steps.max(1);
+        let v = solution
+            .node_v
+            .get(piece.min(solution.node_v.len().saturating_sub(1)))
+            .unwrap_or(&zero);
+        let _ = write!(text, "{t}");
+        for x in s.iter().chain(v).chain(m) {
+            let _ = write!(text, ",{}", x + 0.0); // no "-0"
+        }
+        text.push('\n');
+    }
+    text
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+/// Display name of a measure: `sigma_x` → `σx`.
+fn pretty(name: &str) -> String {
+    match name.strip_prefix("sigma_") {
+        Some(rest) => format!("σ{rest}"),
+        None => name.to_owned(),
+    }
+}
+
+/// The figures `(file stem, figure)`: θ(t), u(t), and the constraints'
+/// quantities against their bounds.
+fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static str, Figure)> {
+    let nq = M::NQ;
+    let fine = &solution.fine;
+    let nodes = || solution.node_t.iter().zip(&solution.node_s);
+    let state = |caption: &str, y_label: &str, symbol: &str, offset: usize| Figure {
+        caption: caption.to_owned(),
+        x_label: "t (s)".into(),
+        y_label: y_label.to_owned(),
+        series: (0..nq)
+            .map(|i| Series {
+                name: format!("{symbol}{}", i + 1),
+                points: fine
+                    .t
+                    .iter()
+                    .zip(&fine.s)
+                    .map(|(&t, s)| (t, s[offset + i]))
+                    .collect(),
+                markers: nodes().map(|(&t, s)| (t, s[offset + i])).collect(),
+            })
+            .collect(),
+        levels: Vec::new(),
+        marker_label: Some("shooting nodes".into()),
+    };
+    let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0);
+    let torque = state("Joint torques u(t)", "u (N·m)", "u", 2 * nq);
+
+    // Strains in kPa when the bounds are of that size (σ in Pa).
+    let large = solution.bounds.iter().any(|b| b.abs() >= 1e3);
+    let (scale, unit) = if large { (1e-3, " kPa") } else { (1.0, "") };
+    let w0 = vec![0.0; M::NW];
+    let node_measures: Vec<Vec<f64>> = solution
+        .node_s
+        .iter()
+        .map(|s| {
+            let mut m = vec![0.0; M::MEASURES.len()];
+            model.measures(s, &w0, &mut m);
+            m
+        })
+        .collect();
+    let series = M::MEASURES
+        .iter()
+        .enumerate()
+        .map(|(k, name)| Series {
+            name: pretty(name),
+            points: fine
+                .t
+                .iter()
+                .zip(&fine.measures)
+                .map(|(&t, m)| (t, scale * m[k]))
+                .collect(),
+            markers: solution
+                .node_t
+                .iter()
+                .zip(&node_measures)
+                .map(|(&t, m)| (t, scale * m[k]))
+                .collect(),
+        })
+        .collect();
+    let mut levels: Vec<Level> = Vec::new();
+    for (k, &bound) in solution.bounds.iter().enumerate() {
+        if levels.iter().any(|l| l.y == scale * bound) {
+            continue;
+        }
+        let strength = M::MEASURES[k].starts_with("sigma_");
+        let symbol = if strength {
+            "τ".to_owned()
+        } else {
+            format!("bound of {}", pretty(M::MEASURES[k]))
+        };
+        levels.push(Level {
+            name: format!("{symbol} = {}{unit}", short(scale * bound)),
+            y: scale * bound,
+        });
+    }
+    let names: Vec<String> = M::MEASURES.iter().map(|m| pretty(m)).collect();
+    let strain = Figure {
+        caption: format!(
+            "{} against {}",
+            names
+                .iter()
+                .map(|n| format!("{n}(t)"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            if levels.len() == 1 && levels[0].name.starts_with('τ') {
+                "τ"
+            } else {
+                "the bounds"
+            }
+        ),
+        x_label: "t (s)".into(),
+        y_label: if large {
+            format!("{} (kPa)", names.join(", "))
+        } else {
+            names.join(", ")
+        },
+        series,
+        levels,
+        marker_label: Some("shooting nodes".into()),
+    };
+    vec![
+        ("nominal_theta", theta),
+        ("nominal_u", torque),
+        ("nominal_sigma", strain),
+    ]
+}
+
+/// A number with at most 4 significant digits, without trailing zeros.
+fn short(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    let text = format!("{x:.digits$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+/// The short summary on stdout.
+fn print_summary<M: Model>(solution: &NominalSolution, solve_seconds: f64, written: &[PathBuf]) {
+    let status = status_name(solution.status);
+    if solution.message.is_empty() {
+        println!("status: {status}");
+    } else {
+        println!("status: {status} ({})", solution.message);
+    }
+    println!(
+        "T = {:.6} s, {} iterations in {solve_seconds:.2} s, KKT residual {:.2e}, max defect {:.2e}",
+        solution.time, solution.iterations, solution.kkt_residual, solution.max_defect
+    );
+    let maxima: Vec<String> = M::MEASURES
+        .iter()
+        .zip(&solution.max_measures)
+        .map(|(name, value)| format!("max {} = {}", pretty(name), short(*value)))
+        .collect();
+    let tau = tau::<M>(solution).map_or_else(|| "-".to_owned(), short);
+    println!(
+        "{}; τ = {tau}; violation between nodes {:.3e}",
+        maxima.join(", "),
+        solution.max_violation_between_nodes
+    );
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    println!("wrote {}", files.join(", "));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_values_are_placed() {
+        let text = "# c\nmodel  =  \"two-link\" # x\n[initial]\nmodel = 1\n";
+        assert_eq!(
+            model_value_place(text),
+            Some((2, 11, "model  =  \"two-link\" # x", 10))
+        );
+        assert_eq!(model_value_place("[a]\nmodel = \"x\"\n"), None);
+        assert_eq!(model_value_place("models = 1\n"), None);
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(45000.0), "45000");
+        assert_eq!(short(45.0), "45");
+        assert_eq!(short(31.63812), "31.64");
+        assert_eq!(short(0.0123456), "0.01235");
+    }
+}
