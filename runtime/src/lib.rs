@@ -10,6 +10,7 @@
 //! ([`rk4`]) and [`sqp`] solves it.
 #![allow(non_snake_case)]
 
+pub mod dopri5;
 mod model;
 pub mod nlp;
 pub mod ocp;

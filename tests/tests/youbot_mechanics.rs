@@ -102,3 +102,78 @@ fn energy_is_conserved_without_torque() {
     assert!(moved > 0.5, "the arm should have moved");
     assert!(worst <= 1e-8, "relative energy drift {worst:e}");
 }
+
+/// The adaptive Dormand–Prince integrator conserves energy too, and agrees
+/// with a fine RK4 under a constant torque rate.
+#[test]
+fn dopri5_conserves_energy_and_matches_rk4() {
+    use vitrum::dopri5::Dopri5;
+    use vitrum::rk4::{Rk4, Rk4Work};
+    let m = YoubotGlass::default();
+    let energy = |s: &[f64]| {
+        let mut e = [0.0; 2];
+        m.energy(s, &[0.0; 3], &mut e);
+        e[0] + e[1]
+    };
+    let s0 = [0.3, -0.4, 1.0, 1.5, -2.0, 2.5, 0.0, 0.0, 0.0];
+    let dopri = Dopri5 {
+        rtol: 1e-11,
+        atol: 1e-13,
+        ..Dopri5::default()
+    };
+    let mut worst: f64 = 0.0;
+    let e0 = energy(&s0);
+    let end = dopri
+        .integrate(
+            &m,
+            0.0,
+            &s0,
+            1.0,
+            |_| vec![0.0; 3],
+            |_| vec![0.0; 3],
+            |_, s| {
+                worst = worst.max(((energy(s) - e0) / e0).abs());
+            },
+        )
+        .expect("integrates");
+    assert!(worst <= 1e-8, "relative energy drift {worst:e}");
+    assert!((end[0] - s0[0]).abs() > 0.1, "the arm moved");
+
+    // With a torque rate v: RK4 on τ ∈ [0, 1] with T = 0.5 s and 20 000 steps.
+    let v = [3.0, -2.0, 0.5];
+    let s1 = [0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0];
+    let adaptive = dopri
+        .integrate(
+            &m,
+            0.0,
+            &s1,
+            0.5,
+            |_| v.to_vec(),
+            |_| vec![0.0; 3],
+            |_, _| {},
+        )
+        .unwrap();
+    let mut fine = vec![0.0; 9];
+    let rk4 = Rk4 {
+        steps: 20_000,
+        h: 1.0 / 20_000.0,
+    };
+    rk4.piece(
+        &m,
+        &s1,
+        &v,
+        0.5,
+        &mut fine,
+        None,
+        &mut Rk4Work::new::<YoubotGlass>(),
+        |_, _, _| {},
+    );
+    for i in 0..9 {
+        assert!(
+            (adaptive[i] - fine[i]).abs() <= 1e-8 * fine[i].abs().max(1.0),
+            "s[{i}]: {} vs {}",
+            adaptive[i],
+            fine[i]
+        );
+    }
+}
