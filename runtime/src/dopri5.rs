@@ -102,6 +102,7 @@ impl Dopri5 {
     /// Integrates from `(t0, s0)` to `t1` under inputs `v(t)` (NQ) and
     /// `w(t)` (NW); calls `accepted(t, s)` after every accepted step and
     /// returns the final state.
+    #[allow(clippy::too_many_arguments)]
     pub fn integrate<M: Model>(
         &self,
         m: &M,
