@@ -1,0 +1,3 @@
+vitrum_macros::include_model!("tests/ui/specs/negative_abs.vitrum");
+
+fn main() {}

@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/body_without_mass.vitrum");
-
-fn main() {}

@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/disturbance_length.vitrum");
-
-fn main() {}

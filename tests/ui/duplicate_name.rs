@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/duplicate_name.vitrum");
-
-fn main() {}

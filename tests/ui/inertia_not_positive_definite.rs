@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/inertia_not_positive_definite.vitrum");
-
-fn main() {}

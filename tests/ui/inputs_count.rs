@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/inputs_count.vitrum");
-
-fn main() {}

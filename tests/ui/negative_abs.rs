@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/negative_abs.vitrum");
-
-fn main() {}

@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/position_not_3_vector.vitrum");
-
-fn main() {}

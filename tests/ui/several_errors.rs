@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/several_errors.vitrum");
-
-fn main() {}

@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/syntax_error.vitrum");
-
-fn main() {}

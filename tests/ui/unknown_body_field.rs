@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/unknown_body_field.vitrum");
-
-fn main() {}

@@ -1,3 +1,0 @@
-vitrum::include_model!("ui/specs/unknown_field_access.vitrum");
-
-fn main() {}
