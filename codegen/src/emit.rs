@@ -173,6 +173,9 @@ fn emit_params(w: &mut String, model: &Model, params: &str) {
 /// Instructions per emitted part. rustc's time (and LLVM's debug-info
 /// recursion, which overflows on tens of thousands of nested `let` scopes)
 /// grows faster than linearly in function size, so long tapes are split.
+/// Measured limit: 3000 already crashes rustc in debug builds (SIGSEGV in
+/// LLVM's DWARF emission), although unsplit `jac_s` (2556) would run 18 %
+/// faster in release (bench/README.md).
 pub const PART_SIZE: usize = 1500;
 
 /// One function: `fn name<S: Scalar>(p, s, w[, r], out)`.
