@@ -27,7 +27,7 @@ fn ipopt_time(variant: &str) -> f64 {
     v[variant]["T_star"].as_f64().unwrap()
 }
 
-fn check_nodes(m: &YoubotGlass, sol: &NominalSolution) {
+fn check_nodes(sol: &NominalSolution) {
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
     assert!(
         sol.kkt_residual <= 1e-6,
@@ -62,13 +62,12 @@ fn check_nodes(m: &YoubotGlass, sol: &NominalSolution) {
             "v = {v:?} out of bounds"
         );
     }
-    let _ = m;
 }
 
 #[test]
 fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_nodes() {
     let (m, sol) = solve(PathConstraints::Nodes);
-    check_nodes(&m, &sol);
+    check_nodes(&sol);
     let mut pieces = vec![0.0; YoubotGlass::CONSTRAINTS.len()];
     for s in &sol.node_s {
         m.constraints(s, &[0.0; 3], &mut pieces);
@@ -89,8 +88,8 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
 
 #[test]
 fn unstrained_solve_converges() {
-    let (m, sol) = solve(PathConstraints::Off);
-    check_nodes(&m, &sol);
+    let (_, sol) = solve(PathConstraints::Off);
+    check_nodes(&sol);
     // Without the strain constraint the plate is strained far above τ.
     assert!(
         sol.max_measures[0] > 1.3 * sol.bounds[0],
