@@ -403,15 +403,6 @@ impl Graph {
         mark
     }
 
-    /// Whether `id` depends on variable `v`.
-    pub fn depends_on(&self, id: Id, v: u32) -> bool {
-        let mark = self.reachable(&[id]);
-        self.nodes
-            .iter()
-            .enumerate()
-            .any(|(i, n)| mark[i] && *n == Node::Var(v))
-    }
-
     /// Replaces variables by expressions: `subst(v)` gives the replacement of
     /// `Var(v)` (or `None` to keep it). Returns the images of `roots`.
     pub fn substitute(&mut self, roots: &[Id], subst: impl Fn(u32) -> Option<Id>) -> Vec<Id> {

@@ -118,11 +118,6 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     pub fn rk4(&self) -> Rk4 {
         self.rk4
     }
-
-    /// Scale 1/β of each constraint piece.
-    pub fn piece_scale(&self) -> &[f64] {
-        &self.piece_scale
-    }
 }
 
 impl<M: Model> Nlp for MultipleShooting<'_, M> {

@@ -44,6 +44,10 @@ impl Rk4 {
         let mut xbar = lambda.to_vec();
         let mut m_yy = vec![0.0; ns * ns];
         let mut tmp = vec![0.0; ns * np];
+        let w0 = vec![0.0; M::NW];
+        // Per-stage adjoints, reused across stages and steps.
+        let (mut kbar, mut a_tk) = (vec![0.0; ns], vec![0.0; ns]);
+        let (mut ybar_next, mut xbar_step) = (vec![0.0; ns], vec![0.0; ns]);
         // c_i: weight of k_i in x_{n+1}; a_i: weight of k_{i−1} in y_i.
         const C: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
         const A: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
@@ -59,24 +63,23 @@ impl Rk4 {
                 congruence_add(&hc, dx, ns, np, &mut tmp, out);
             }
             // Reverse through the stages: k̄ᵢ = h cᵢ x̄ + h a_{i+1} ȳ_{i+1}.
-            let mut ybar_next = vec![0.0; ns];
-            let mut xbar_step = xbar.clone();
+            ybar_next.fill(0.0);
+            xbar_step.copy_from_slice(&xbar);
             for st in (0..4).rev() {
                 let idx = n * 4 + st;
                 let a = &trace.a[idx * ns * ns..(idx + 1) * ns * ns];
                 let y = &trace.y[idx * ns..(idx + 1) * ns];
                 let dy = &trace.dy[idx * ns * np..(idx + 1) * ns * np];
                 let next_a = if st < 3 { A[st + 1] } else { 0.0 };
-                let kbar: Vec<f64> = (0..ns)
-                    .map(|i| h * C[st] * xbar[i] + h * next_a * ybar_next[i])
-                    .collect();
-                // ȳ = T Aᵀ k̄ (first-order adjoint of y through this stage).
-                let aTk: Vec<f64> = (0..ns)
-                    .map(|j| (0..ns).map(|i| a[i * ns + j] * kbar[i]).sum())
-                    .collect();
-                let ybar: Vec<f64> = aTk.iter().map(|v| t * v).collect();
+                for i in 0..ns {
+                    kbar[i] = h * C[st] * xbar[i] + h * next_a * ybar_next[i];
+                }
+                // Aᵀk̄; ȳ = T Aᵀk̄ is the first-order adjoint of y through this stage.
+                for j in 0..ns {
+                    a_tk[j] = (0..ns).map(|i| a[i * ns + j] * kbar[i]).sum();
+                }
                 // Y-block: T Σ_r k̄_r ∇²f_r(y).
-                m.hessians(y, &vec![0.0; M::NW], &mut hess);
+                m.hessians(y, &w0, &mut hess);
                 m_yy.fill(0.0);
                 for (b, &r) in rows.iter().enumerate() {
                     let w = t * kbar[r];
@@ -93,7 +96,7 @@ impl Rk4 {
                 // (Gᵀk̄) between v and T.
                 let tcol = np - 1;
                 for col in 0..np {
-                    let mut c: f64 = (0..ns).map(|i| dy[i * np + col] * aTk[i]).sum();
+                    let mut c: f64 = (0..ns).map(|i| dy[i * np + col] * a_tk[i]).sum();
                     if (ns..ns + nq).contains(&col) {
                         c += kbar[u0 + col - ns];
                     }
@@ -101,11 +104,11 @@ impl Rk4 {
                     out[tcol * np + col] += c;
                 }
                 for i in 0..ns {
-                    xbar_step[i] += ybar[i];
+                    ybar_next[i] = t * a_tk[i];
+                    xbar_step[i] += ybar_next[i];
                 }
-                ybar_next = ybar;
             }
-            xbar = xbar_step;
+            xbar.copy_from_slice(&xbar_step);
         }
     }
 }
