@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vitrum::Model;
-use vitrum::ocp::{NominalSolution, PathConstraints, solve_nominal};
+use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
 use vitrum::scenario::{Scenario, ScenarioError};
 use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
 
@@ -32,6 +32,35 @@ pub struct NominalArgs {
     /// Directory for nominal.json, nominal_trajectory.csv and the figures.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Start from an earlier solution: a nominal.json of the same scenario
+    /// (its `T` and `nodes.s`, `nodes.v`).
+    #[arg(long)]
+    guess: Option<PathBuf>,
+}
+
+/// The part of a `nominal.json` that a warm start reads.
+#[derive(serde::Deserialize)]
+struct GuessFile {
+    #[serde(rename = "T")]
+    time: f64,
+    nodes: GuessNodes,
+}
+
+#[derive(serde::Deserialize)]
+struct GuessNodes {
+    s: Vec<Vec<f64>>,
+    v: Vec<Vec<f64>>,
+}
+
+/// Reads a warm start for `spec` from a `nominal.json`; errors name the file
+/// and the field.
+fn read_guess<M: Model>(path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let file: GuessFile =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Guess::new(spec, M::NS, M::NQ, file.nodes.s, file.nodes.v, file.time)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Runs `vitrum nominal`.
@@ -119,6 +148,10 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
     if args.no_strain {
         spec.path_constraints = PathConstraints::Off;
     }
+    let guess = match &args.guess {
+        Some(path) => Some(read_guess::<M>(path, &spec)?),
+        None => None,
+    };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
 
@@ -136,7 +169,7 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
     );
     let settings = SqpSettings::default();
     let started = Instant::now();
-    let solution = solve_nominal(&model, spec.clone(), &settings, SUBSTEPS, |log| {
+    let solution = solve_nominal(&model, spec.clone(), guess, &settings, SUBSTEPS, |log| {
         progress(log)
     });
     let solve_seconds = started.elapsed().as_secs_f64();

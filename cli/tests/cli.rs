@@ -170,6 +170,49 @@ fn nominal_writes_json_csv_and_figures() {
             "{stem}.svg"
         );
     }
+
+    // Warm start from this solution: the first QP confirms it.
+    let guess = out.join("nominal.json");
+    let again = dir.join("again");
+    let (ok, _, stderr) = vitrum(&[
+        "nominal",
+        "--no-strain",
+        "--guess",
+        guess.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(ok, "warm start failed: {stderr}");
+    let warm: Value =
+        serde_json::from_str(&std::fs::read_to_string(again.join("nominal.json")).unwrap())
+            .unwrap();
+    assert_eq!(warm["status"], "solved");
+    assert!(warm["iterations"].as_u64().unwrap() <= 1, "{warm}");
+    let (t_warm, t_cold) = (warm["T"].as_f64().unwrap(), t);
+    assert!(
+        (t_warm - t_cold).abs() <= 1e-9 * t_cold,
+        "T {t_warm} vs {t_cold}"
+    );
+
+    // A guess of the wrong shape is refused, naming the file and the field.
+    let mut short = v.clone();
+    short["nodes"]["s"].as_array_mut().unwrap().pop();
+    let bad = dir.join("short.json");
+    std::fs::write(&bad, short.to_string()).unwrap();
+    let refused = dir.join("refused");
+    let (ok, _, stderr) = vitrum(&[
+        "nominal",
+        "--guess",
+        bad.to_str().unwrap(),
+        "--out",
+        refused.to_str().unwrap(),
+    ]);
+    assert!(!ok && !stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.contains("short.json: nodes.s has 10 entries, the problem needs 11"),
+        "{stderr}"
+    );
+    assert!(!refused.join("nominal.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

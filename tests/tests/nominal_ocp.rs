@@ -42,7 +42,7 @@ fn double_integrator_is_bang_bang_with_t_equal_two_sqrt_d() {
         1.0,
         20,
     );
-    let sol = solve_nominal(&m, problem, &SqpSettings::default(), 4, |_| {});
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |_| {});
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
     let t_star = 2.0 * d.sqrt();
     assert!(
@@ -73,7 +73,7 @@ fn triple_integrator_time_matches_the_closed_form() {
     let (d, jerk) = (1.0, 2.5);
     let m = PointMass::default();
     let problem = spec([Some(0.0); 3], [Some(d), Some(0.0), Some(0.0)], jerk, 20);
-    let sol = solve_nominal(&m, problem, &SqpSettings::default(), 4, |l| {
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |l| {
         if std::env::var("SQP_LOG").is_ok() {
             eprintln!("{l:?}")
         }
@@ -94,6 +94,6 @@ fn an_infeasible_problem_reports_infeasible() {
     let m = PointMass::default();
     let mut problem = spec([Some(0.0); 3], [Some(1.0), Some(0.0), Some(0.0)], 1.0, 10);
     problem.time = (0.1, 0.5);
-    let sol = solve_nominal(&m, problem, &SqpSettings::default(), 1, |_| {});
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 1, |_| {});
     assert_eq!(sol.status, SqpStatus::Infeasible, "{}", sol.message);
 }

@@ -4,27 +4,54 @@ mod common;
 
 use common::workspace_file;
 use vitrum::Model;
-use vitrum::ocp::{NominalSolution, PathConstraints, solve_nominal};
+use vitrum::ocp::{Guess, NominalSolution, PathConstraints, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::YoubotGlass;
 
-fn solve(path_constraints: PathConstraints) -> (YoubotGlass, NominalSolution) {
+/// Solves the built-in scenario from the default guess, or from IPOPT's
+/// solution of `variant` when given.
+fn solve_from(
+    path_constraints: PathConstraints,
+    ipopt_variant: Option<&str>,
+) -> (YoubotGlass, NominalSolution) {
     let mut m = YoubotGlass::default();
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let mut spec = scenario.resolve(&mut m).unwrap();
     spec.path_constraints = path_constraints;
-    let sol = solve_nominal(&m, spec, &SqpSettings::default(), 10, |_| {});
+    let guess = ipopt_variant.map(|variant| {
+        let r = &ipopt_reference()[variant];
+        let rows = |key: &str| -> Vec<Vec<f64>> { serde_json::from_value(r[key].clone()).unwrap() };
+        let time = r["T_star"].as_f64().unwrap();
+        Guess::new(
+            &spec,
+            YoubotGlass::NS,
+            YoubotGlass::NQ,
+            rows("s"),
+            rows("v"),
+            time,
+        )
+        .unwrap()
+    });
+    let sol = solve_nominal(&m, spec, guess, &SqpSettings::default(), 10, |_| {});
     (m, sol)
 }
 
-/// IPOPT's T* for the same transcription (`bench/ipopt/nominal_reference.json`).
-fn ipopt_time(variant: &str) -> f64 {
+fn solve(path_constraints: PathConstraints) -> (YoubotGlass, NominalSolution) {
+    solve_from(path_constraints, None)
+}
+
+/// IPOPT's solutions of the same transcription (`bench/ipopt/nominal_reference.json`).
+fn ipopt_reference() -> serde_json::Value {
     let text =
         std::fs::read_to_string(workspace_file("bench/ipopt/nominal_reference.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v[variant]["T_star"].as_f64().unwrap()
+    serde_json::from_str(&text).unwrap()
+}
+
+/// IPOPT's T* of a variant.
+fn ipopt_time(variant: &str) -> f64 {
+    ipopt_reference()[variant]["T_star"].as_f64().unwrap()
 }
 
 fn check_nodes(sol: &NominalSolution) {
@@ -102,4 +129,37 @@ fn unstrained_solve_converges() {
         "T = {}, IPOPT {reference}",
         sol.time
     );
+}
+
+/// Started at IPOPT's solution, the SQP must find it a KKT point of its own
+/// transcription and stay: same T* (IPOPT relaxes its bounds by 1e-8
+/// relative, which moves T* by 3e-9 relative), and the same between-node
+/// strain from the fine re-simulation (IPOPT's script: 100 substeps, ours 10
+/// per RK4 step, i.e. the same grid).
+#[test]
+fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
+    for (variant, path_constraints) in [("a", PathConstraints::Nodes), ("b", PathConstraints::Off)]
+    {
+        let (_, sol) = solve_from(path_constraints, Some(variant));
+        check_nodes(&sol);
+        assert!(
+            sol.iterations <= 3,
+            "{variant}: {} iterations",
+            sol.iterations
+        );
+        let reference = ipopt_time(variant);
+        assert!(
+            (sol.time - reference).abs() <= 1e-8 * reference,
+            "{variant}: T = {}, IPOPT {reference}",
+            sol.time
+        );
+        let between = ipopt_reference()[variant]["between_nodes"]["max_sigma_x_continuous"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (sol.max_measures[0] - between).abs() <= 1e-5 * between,
+            "{variant}: max σx between nodes {} , IPOPT's re-simulation {between}",
+            sol.max_measures[0]
+        );
+    }
 }

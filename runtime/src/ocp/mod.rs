@@ -5,6 +5,6 @@ pub mod problem;
 mod solution;
 mod transcription;
 
-pub use problem::{Bound, OcpSpec, PathConstraints};
+pub use problem::{Bound, Guess, GuessError, OcpSpec, PathConstraints};
 pub use solution::{NominalSolution, Trajectory, resimulate, solve_nominal};
 pub use transcription::MultipleShooting;

@@ -48,3 +48,151 @@ pub struct OcpSpec {
     /// Initial guess of T (s).
     pub initial_time: f64,
 }
+
+/// A starting point of the solver for an [`OcpSpec`]: node states s₀…s_N,
+/// controls v₀…v_{N−1} and T — for instance an earlier solution, to warm
+/// start a solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Guess {
+    s: Vec<Vec<f64>>,
+    v: Vec<Vec<f64>>,
+    time: f64,
+}
+
+/// Why a [`Guess`] does not fit its problem.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GuessError {
+    /// A list has the wrong length (`field` names it, as in `nominal.json`).
+    #[error("{field} has {got} entries, the problem needs {expected}")]
+    Length {
+        /// `nodes.s`, `nodes.s[k]`, `nodes.v` or `nodes.v[k]`.
+        field: String,
+        /// Entries given.
+        got: usize,
+        /// Entries needed.
+        expected: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("{field} is not finite")]
+    NotFinite {
+        /// Where.
+        field: String,
+    },
+    /// T is outside its bounds.
+    #[error("T = {time} is outside its bounds [{lo}, {hi}]")]
+    Time {
+        /// The guess.
+        time: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+}
+
+impl Guess {
+    /// A guess for `spec` with `ns` states and `nq` controls per node;
+    /// checks every length and value.
+    pub fn new(
+        spec: &OcpSpec,
+        ns: usize,
+        nq: usize,
+        s: Vec<Vec<f64>>,
+        v: Vec<Vec<f64>>,
+        time: f64,
+    ) -> Result<Guess, GuessError> {
+        check_rows("nodes.s", &s, spec.pieces + 1, ns)?;
+        check_rows("nodes.v", &v, spec.pieces, nq)?;
+        let (lo, hi) = spec.time;
+        if !time.is_finite() {
+            return Err(GuessError::NotFinite { field: "T".into() });
+        }
+        if !(lo..=hi).contains(&time) {
+            return Err(GuessError::Time { time, lo, hi });
+        }
+        Ok(Guess { s, v, time })
+    }
+
+    /// Node states s₀…s_N.
+    pub fn s(&self) -> &[Vec<f64>] {
+        &self.s
+    }
+
+    /// Controls v₀…v_{N−1}.
+    pub fn v(&self) -> &[Vec<f64>] {
+        &self.v
+    }
+
+    /// The final time T (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+}
+
+fn check_rows(field: &str, rows: &[Vec<f64>], n: usize, width: usize) -> Result<(), GuessError> {
+    let length = |field: String, got, expected| GuessError::Length {
+        field,
+        got,
+        expected,
+    };
+    if rows.len() != n {
+        return Err(length(field.into(), rows.len(), n));
+    }
+    for (k, row) in rows.iter().enumerate() {
+        if row.len() != width {
+            return Err(length(format!("{field}[{k}]"), row.len(), width));
+        }
+        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+            return Err(GuessError::NotFinite {
+                field: format!("{field}[{k}][{i}]"),
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> OcpSpec {
+        OcpSpec {
+            initial: vec![Some(0.0); 3],
+            target: vec![Some(1.0); 3],
+            theta: vec![(-1.0, 2.0)],
+            theta_dot: vec![(f64::NEG_INFINITY, f64::INFINITY)],
+            u: vec![(-1.0, 1.0)],
+            v: vec![(-1.0, 1.0)],
+            time: (0.1, 10.0),
+            pieces: 2,
+            steps_per_piece: 1,
+            path_constraints: PathConstraints::Off,
+            initial_time: 1.0,
+        }
+    }
+
+    #[test]
+    fn a_guess_is_checked_against_its_problem() {
+        let s = vec![vec![0.0; 3]; 3];
+        let v = vec![vec![0.0; 1]; 2];
+        assert!(Guess::new(&spec(), 3, 1, s.clone(), v.clone(), 1.0).is_ok());
+        let err = Guess::new(&spec(), 3, 1, s[..2].to_vec(), v.clone(), 1.0).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "nodes.s has 2 entries, the problem needs 3"
+        );
+        let mut wide = v.clone();
+        wide[1].push(0.0);
+        let err = Guess::new(&spec(), 3, 1, s.clone(), wide, 1.0).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "nodes.v[1] has 2 entries, the problem needs 1"
+        );
+        let mut nan = s.clone();
+        nan[2][1] = f64::NAN;
+        let err = Guess::new(&spec(), 3, 1, nan, v.clone(), 1.0).unwrap_err();
+        assert_eq!(err.to_string(), "nodes.s[2][1] is not finite");
+        let err = Guess::new(&spec(), 3, 1, s, v, 20.0).unwrap_err();
+        assert_eq!(err.to_string(), "T = 20 is outside its bounds [0.1, 10]");
+    }
+}

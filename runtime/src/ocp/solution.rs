@@ -1,6 +1,6 @@
 //! Solving the nominal OCP, and checking the solution between the nodes.
 
-use super::problem::OcpSpec;
+use super::problem::{Guess, OcpSpec};
 use super::transcription::MultipleShooting;
 use crate::Model;
 use crate::rk4::{Rk4, Rk4Work};
@@ -48,16 +48,20 @@ pub struct NominalSolution {
     pub max_violation_between_nodes: f64,
 }
 
-/// Solves the nominal OCP and re-simulates the result with `substeps` RK4
-/// steps per integrator step.
+/// Solves the nominal OCP, from `guess` if given, and re-simulates the
+/// result with `substeps` RK4 steps per integrator step.
 pub fn solve_nominal<M: Model>(
     model: &M,
     spec: OcpSpec,
+    guess: Option<Guess>,
     settings: &SqpSettings,
     substeps: usize,
     log: impl FnMut(&IterationLog),
 ) -> NominalSolution {
     let mut nlp = MultipleShooting::new(model, spec);
+    if let Some(guess) = guess {
+        nlp.warm_start(guess);
+    }
     let result = sqp::solve(&mut nlp, settings, log);
     let spec = nlp.spec().clone();
     let (n, ns, nq) = (spec.pieces, M::NS, M::NQ);

@@ -11,7 +11,7 @@
 //! Element k of the Lagrangian is `(s_k, v_k, T)` with piece k's defect and
 //! its path constraints.
 
-use super::problem::{OcpSpec, PathConstraints};
+use super::problem::{Guess, OcpSpec, PathConstraints};
 use crate::Model;
 use crate::nlp::{Element, Nlp};
 use crate::rk4::{Rk4, Rk4Work, Trace, n_params};
@@ -33,6 +33,8 @@ pub struct MultipleShooting<'m, M: Model> {
     /// evaluation), reused by the exact Hessian.
     traces: Vec<Trace>,
     traced_x: Vec<f64>,
+    /// Where the solver starts, if not from the default guess.
+    guess: Option<Guess>,
 }
 
 /// Index helpers of the variable vector.
@@ -98,6 +100,7 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             model,
             traces: vec![Trace::default(); spec.pieces],
             traced_x: Vec::new(),
+            guess: None,
             spec,
             rk4,
             work: Rk4Work::new::<M>(),
@@ -107,6 +110,16 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             c_buf: vec![0.0; M::CONSTRAINTS.len()],
             cjac_buf: vec![0.0; M::CONSTRAINTS.len() * M::NS],
         }
+    }
+
+    /// Starts the solver from `guess` (made for this problem by
+    /// [`Guess::new`]) instead of the default interpolation.
+    pub fn warm_start(&mut self, guess: Guess) {
+        assert!(
+            guess.s().len() == self.spec.pieces + 1 && guess.s()[0].len() == M::NS,
+            "a guess made for another problem"
+        );
+        self.guess = Some(guess);
     }
 
     /// The OCP being solved.
@@ -159,10 +172,21 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         (lb[t], ub[t]) = sp.time;
     }
 
-    /// Linear interpolation of θ and u between the boundary states, θ̇ = 0,
-    /// `v = (u_T − u₀)/T₀`, `T = T₀` (the initial-time guess). A free
-    /// boundary component takes the other end's value (0 if both are free).
+    /// The warm start if given. Else a linear interpolation of θ and u
+    /// between the boundary states, θ̇ = 0, `v = (u_T − u₀)/T₀`, `T = T₀`
+    /// (the initial-time guess); a free boundary component takes the other
+    /// end's value (0 if both are free).
     fn initial_guess(&self, x: &mut [f64]) {
+        if let Some(g) = &self.guess {
+            for (k, s) in g.s().iter().enumerate() {
+                x[Self::s(k)..][..M::NS].copy_from_slice(s);
+            }
+            for (k, v) in g.v().iter().enumerate() {
+                x[Self::v(k)..][..M::NQ].copy_from_slice(v);
+            }
+            x[self.t()] = g.time();
+            return;
+        }
         let sp = &self.spec;
         let (nq, n) = (M::NQ, sp.pieces as f64);
         let ends: Vec<(f64, f64)> = sp
