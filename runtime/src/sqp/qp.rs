@@ -113,6 +113,11 @@ impl Qp {
             .tol_gap_rel(1e-11)
             .tol_feas(1e-11)
             .tol_ktratio(1e-9)
+            // Iterative refinement costs a fifth of the SQP's instructions on
+            // the youBot (callgrind: 2.77e9 → 2.18e9 for 39 iterations) and
+            // changes no iterate there (KKT residuals equal to 13 digits):
+            // each interior-point step corrects the residuals anyway.
+            .iterative_refinement_enable(false)
             .build()
             .expect("valid Clarabel settings");
         Qp {
