@@ -57,8 +57,10 @@ pub struct SqpSettings {
     /// Initial ℓ₁ penalty (raised to twice the largest multiplier as needed).
     pub initial_penalty: f64,
     /// ℓ₁ penalty of the elastic QP used when the linearised constraints are
-    /// inconsistent.
+    /// inconsistent …
     pub elastic_penalty: f64,
+    /// … or when a QP multiplier exceeds this.
+    pub max_multiplier: f64,
     /// Armijo constant of the line search.
     pub armijo: f64,
     /// Smallest step length tried before giving up.
@@ -77,6 +79,7 @@ impl Default for SqpSettings {
             regularization: 1e-8,
             initial_penalty: 1.0,
             elastic_penalty: 100.0,
+            max_multiplier: 1e4,
             armijo: 1e-4,
             min_step: 1e-10,
         }

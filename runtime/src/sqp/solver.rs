@@ -208,6 +208,14 @@ impl Layout {
         }
     }
 
+    /// Largest multiplier of a row of g or h (QP multipliers z).
+    fn max_constraint_multiplier(&self, z: &[f64]) -> f64 {
+        z[..self.n_eq]
+            .iter()
+            .chain(&z[self.ineq_row..self.ineq_row + self.n_ineq])
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    }
+
     /// `‖g + J d‖₁ + ‖(h + J d)⁺‖₁`: the violation the QP step predicts.
     fn linearised_violation(&self, c: &[f64], jac: &[f64], d: &[f64]) -> f64 {
         let mut lin = c.to_vec();
@@ -372,7 +380,12 @@ pub fn solve(
         lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
         let mut status = plain.solve(&p_values, &point.grad, &a_values, &b);
         let mut q = point.grad.clone();
-        let elastic_step = status == QpStatus::Infeasible;
+        // Elastic mode when the linearisation is inconsistent, or so nearly
+        // so that the multipliers explode (SNOPT's rule): its multipliers
+        // are bounded by the penalty, and so is the next exact Hessian.
+        let elastic_step = status == QpStatus::Infeasible
+            || (status == QpStatus::Solved
+                && lay.max_constraint_multiplier(&plain.z) > settings.max_multiplier);
         if !elastic_step && was_elastic {
             // Back on a consistent linearisation: drop the elastic penalty.
             penalty = settings.initial_penalty;
@@ -431,18 +444,14 @@ pub fn solve(
         }
 
         // Line search on the ℓ₁ merit function.
-        let max_mult = z[..lay.n_eq]
-            .iter()
-            .chain(&z[lay.ineq_row..lay.ineq_row + lay.n_ineq])
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let max_mult = lay.max_constraint_multiplier(&z);
         // ν tracks the current multipliers (exactness needs ν > ‖z‖∞); letting
         // it fall again after a transient spike avoids the tiny steps a stale,
-        // huge ν forces near feasibility.
-        penalty = if was_elastic {
-            penalty.max(2.0 * max_mult)
-        } else {
-            (2.0 * max_mult).max(settings.initial_penalty)
-        };
+        // huge ν forces near feasibility. The elastic QP's multipliers are
+        // capped by its own ν, which therefore stays.
+        if !was_elastic {
+            penalty = (2.0 * max_mult).max(settings.initial_penalty);
+        }
         let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
         // In elastic mode the QP minimises the linearised violation: if it
         // predicts no reduction, x is a stationary point of the violation.
