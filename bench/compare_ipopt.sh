@@ -41,7 +41,8 @@ vitrum_median() {
 read -r va ta ia sa <<<"$(vitrum_median "")"
 read -r vb tb ib sb <<<"$(vitrum_median "--no-strain")"
 
-ipopt=$("$venv/bin/python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen --json 2>/dev/null)
+# IPOPT's C library prints its banner on stdout: keep the JSON line only.
+ipopt=$("$venv/bin/python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen --json 2>/dev/null | grep '^{' | tail -n 1)
 "$venv/bin/python" - "$ipopt" "$va" "$ta" "$ia" "$sa" "$vb" "$tb" "$ib" "$sb" <<'PY'
 import json, sys
 ipopt = json.loads(sys.argv[1])["results"]
