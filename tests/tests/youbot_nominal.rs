@@ -164,22 +164,27 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
     }
 }
 
-/// From a guess of T well below T* the linearised constraints are nearly
-/// inconsistent and the QP multipliers explode; elastic mode bounds them, so
-/// that the solve still converges (it failed with a QP error before).
+/// From guesses of T far from T* the SQP still converges (to one of the
+/// local minima within 0.3 % of each other, see bench/ipopt/README.md). From
+/// 0.5 s the linearised constraints are nearly inconsistent and the QP
+/// multipliers explode; from 3 s Clarabel stops with insufficient progress.
+/// Both failed before the elastic QP took over in those cases.
 #[test]
-fn converges_from_a_short_initial_time() {
-    let mut m = YoubotGlass::default();
-    let scenario =
-        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
-    let mut spec = scenario.resolve(&mut m).unwrap();
-    spec.initial_time = 0.5;
-    let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
-    check_nodes(&sol);
-    let reference = ipopt_time("a");
-    assert!(
-        (sol.time - reference).abs() <= 5e-3 * reference,
-        "T = {}, IPOPT {reference}",
-        sol.time
-    );
+fn converges_from_initial_times_far_from_the_optimum() {
+    for initial_time in [0.5, 3.0] {
+        let mut m = YoubotGlass::default();
+        let scenario =
+            Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml")
+                .unwrap();
+        let mut spec = scenario.resolve(&mut m).unwrap();
+        spec.initial_time = initial_time;
+        let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
+        check_nodes(&sol);
+        let reference = ipopt_time("a");
+        assert!(
+            (sol.time - reference).abs() <= 5e-3 * reference,
+            "from T₀ = {initial_time}: T = {}, IPOPT {reference}",
+            sol.time
+        );
+    }
 }

@@ -72,7 +72,7 @@ impl Default for SqpSettings {
         SqpSettings {
             tolerance: 1e-6,
             feasibility_tolerance: 1e-9,
-            max_iterations: 1000,
+            max_iterations: 3000,
             hessian: HessianStrategy::Exact,
             min_curvature: 1e-4,
             initial_hessian: 1.0,

@@ -67,8 +67,9 @@ pub enum QpStatus {
     Infeasible,
     /// The QP is unbounded below.
     Unbounded,
-    /// Clarabel stopped without a solution (iterations, numerics).
-    Failed,
+    /// Clarabel stopped without a solution, with this status (`None`: the
+    /// problem data were refused).
+    Failed(Option<SolverStatus>),
 }
 
 /// A QP of fixed structure.
@@ -151,7 +152,7 @@ impl Qp {
                     .and_then(|()| s.update_q(&self.q))
                     .and_then(|()| s.update_b(&self.b));
                 if updated.is_err() {
-                    return QpStatus::Failed;
+                    return QpStatus::Failed(None);
                 }
                 s
             }
@@ -166,7 +167,7 @@ impl Qp {
                 );
                 match created {
                     Ok(s) => self.solver.insert(s),
-                    Err(_) => return QpStatus::Failed,
+                    Err(_) => return QpStatus::Failed(None),
                 }
             }
         };
@@ -185,7 +186,7 @@ impl Qp {
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
                 QpStatus::Unbounded
             }
-            _ => QpStatus::Failed,
+            other => QpStatus::Failed(Some(other)),
         }
     }
 }

@@ -381,11 +381,14 @@ pub fn solve(
         let mut status = plain.solve(&p_values, &point.grad, &a_values, &b);
         let mut q = point.grad.clone();
         // Elastic mode when the linearisation is inconsistent, or so nearly
-        // so that the multipliers explode (SNOPT's rule): its multipliers
-        // are bounded by the penalty, and so is the next exact Hessian.
-        let elastic_step = status == QpStatus::Infeasible
-            || (status == QpStatus::Solved
-                && lay.max_constraint_multiplier(&plain.z) > settings.max_multiplier);
+        // so that the multipliers explode (SNOPT's rule) or Clarabel cannot
+        // finish: the elastic QP is always feasible, and its multipliers are
+        // bounded by the penalty, and so is the next exact Hessian.
+        let elastic_step = match status {
+            QpStatus::Solved => lay.max_constraint_multiplier(&plain.z) > settings.max_multiplier,
+            QpStatus::Infeasible | QpStatus::Failed(_) => true,
+            QpStatus::Unbounded => false,
+        };
         if !elastic_step && was_elastic {
             // Back on a consistent linearisation: drop the elastic penalty.
             penalty = settings.initial_penalty;
