@@ -2,6 +2,7 @@
 //! subproblems solved by Clarabel.
 
 mod bfgs;
+mod filter;
 mod qp;
 mod solver;
 
@@ -47,23 +48,22 @@ pub struct SqpSettings {
     pub max_iterations: usize,
     /// Hessian of the QPs.
     pub hessian: HessianStrategy,
-    /// Smallest eigenvalue of an exact Hessian block after mirroring.
+    /// Smallest eigenvalue of an exact Hessian block after mirroring. Tiny
+    /// on purpose: along the youBot's nearly flat valleys a floor of 1e-4
+    /// limited every step and took 533 iterations; with 1e-8 (and the
+    /// filter, which takes the longer steps) 107.
     pub min_curvature: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
     /// Added to the diagonal of the QP Hessian (keeps variables outside all
     /// elements bounded).
     pub regularization: f64,
-    /// Initial ℓ₁ penalty (raised to twice the largest multiplier as needed).
-    pub initial_penalty: f64,
     /// ℓ₁ penalty of the elastic QP used when the linearised constraints are
     /// inconsistent …
     pub elastic_penalty: f64,
     /// … or when a QP multiplier exceeds this.
     pub max_multiplier: f64,
-    /// Armijo constant of the line search.
-    pub armijo: f64,
-    /// Smallest step length tried before giving up.
+    /// Smallest step length of the line search before giving up.
     pub min_step: f64,
 }
 
@@ -74,13 +74,11 @@ impl Default for SqpSettings {
             feasibility_tolerance: 1e-9,
             max_iterations: 3000,
             hessian: HessianStrategy::Exact,
-            min_curvature: 1e-4,
+            min_curvature: 1e-8,
             initial_hessian: 1.0,
             regularization: 1e-8,
-            initial_penalty: 1.0,
             elastic_penalty: 100.0,
             max_multiplier: 1e4,
-            armijo: 1e-4,
             min_step: 1e-10,
         }
     }

@@ -1,16 +1,18 @@
-//! The SQP iteration: QP step, ℓ₁-merit line search, partitioned damped BFGS.
+//! The SQP iteration: QP step, filter line search, exact or quasi-Newton
+//! element Hessians.
 //!
 //! At an iterate x with multipliers z, the QP
 //! `min ½ dᵀBd + ∇φᵀd` s.t. `g + J_g d = 0`, `h + J_h d ≤ 0`, `lb ≤ x + d ≤ ub`
-//! gives a step d and new multipliers. The step length α backtracks on
-//! `m(x) = φ(x) + ν (‖g(x)‖₁ + ‖h(x)⁺‖₁)` (Armijo, with the QP's directional
-//! derivative `∇φᵀd − ν(‖g‖₁ + ‖h⁺‖₁)`), ν kept above the largest multiplier.
-//! B is assembled from one damped-BFGS block per Lagrangian element.
+//! gives a step d and new multipliers (its ℓ₁-elastic form when that is
+//! inconsistent or nearly so). The step length α backtracks from 1 until the
+//! [`Filter`] accepts `x + αd`. B is assembled from the exact Hessian of each
+//! Lagrangian element, its eigenvalues mirrored, or from damped-BFGS blocks.
 //! The iteration stops when the KKT residual — stationarity of the
 //! Lagrangian, primal feasibility and complementarity, each in ∞-norm — is
 //! below the tolerance.
 
 use super::bfgs::DampedBfgs;
+use super::filter::{Filter, StepKind};
 use super::qp::{Qp, QpStatus};
 use super::{HessianStrategy, IterationLog, SqpResult, SqpSettings, SqpStatus};
 use crate::nlp::{Element, Nlp};
@@ -315,14 +317,13 @@ pub fn solve(
         x0[i] = x0[i].clamp(lay.lb[i], lay.ub[i]);
     }
     let mut point = Point::evaluate(nlp, &x0, lay.jac.len());
+    let mut filter = Filter::new(lay.violation(&point.c).0);
     let mut z = vec![0.0; lay.n_rows];
-    let mut penalty = settings.initial_penalty;
     let (mut p_values, mut a_values, mut b) = (Vec::new(), Vec::new(), Vec::new());
     let (mut grads_old, mut grads_new) = (Vec::new(), Vec::new());
     let mut trial_c = vec![0.0; point.c.len()];
     let mut trial_grad = vec![0.0; n];
     let mut kkt = f64::INFINITY;
-    let mut was_elastic = false;
     let mut exact_blocks: Vec<Vec<f64>> = vec![Vec::new(); lay.elements.len()];
     let mut have_exact = settings.hessian == HessianStrategy::Exact;
     let finish = |status, point: &Point, z: &[f64], iterations, kkt, message: String| {
@@ -383,23 +384,17 @@ pub fn solve(
         // Elastic mode when the linearisation is inconsistent, or so nearly
         // so that the multipliers explode (SNOPT's rule) or Clarabel cannot
         // finish: the elastic QP is always feasible, and its multipliers are
-        // bounded by the penalty, and so is the next exact Hessian.
+        // bounded by its penalty ν, and so is the next exact Hessian.
         let elastic_step = match status {
             QpStatus::Solved => lay.max_constraint_multiplier(&plain.z) > settings.max_multiplier,
             QpStatus::Infeasible | QpStatus::Failed(_) => true,
             QpStatus::Unbounded => false,
         };
-        if !elastic_step && was_elastic {
-            // Back on a consistent linearisation: drop the elastic penalty.
-            penalty = settings.initial_penalty;
-        }
-        was_elastic = elastic_step;
         let qp: &mut Qp = if !elastic_step {
             &mut plain
         } else {
             // Elastic mode: min … + ν Σ(p + m + t) s.t. g + J d = p − m,
-            // h + J d ≤ t; always feasible, and a descent step for the merit.
-            penalty = penalty.max(settings.elastic_penalty);
+            // h + J d ≤ t.
             let n_el = lay.n_elastic();
             let qp_el = elastic.get_or_insert_with(|| {
                 let mut p_entries = lay.p_entries.clone();
@@ -414,7 +409,7 @@ pub fn solve(
                 )
             });
             p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
-            q.extend(std::iter::repeat_n(penalty, n_el));
+            q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
             lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a_values, &mut b);
             status = qp_el.solve(&p_values, &q, &a_values, &b);
             qp_el
@@ -446,15 +441,6 @@ pub fn solve(
             return finish(SqpStatus::Solved, &point, &z, iteration, kkt, String::new());
         }
 
-        // Line search on the ℓ₁ merit function.
-        let max_mult = lay.max_constraint_multiplier(&z);
-        // ν tracks the current multipliers (exactness needs ν > ‖z‖∞); letting
-        // it fall again after a transient spike avoids the tiny steps a stale,
-        // huge ν forces near feasibility. The elastic QP's multipliers are
-        // capped by its own ν, which therefore stays.
-        if !was_elastic {
-            penalty = (2.0 * max_mult).max(settings.initial_penalty);
-        }
         let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
         // In elastic mode the QP minimises the linearised violation: if it
         // predicts no reduction, x is a stationary point of the violation.
@@ -468,26 +454,29 @@ pub fn solve(
             );
             return finish(SqpStatus::Infeasible, &point, &z, iteration, kkt, msg);
         }
-        let merit0 = point.phi + penalty * l1;
-        let slope =
-            point.grad.iter().zip(&d).map(|(g, v)| g * v).sum::<f64>() - penalty * (l1 - predicted);
-        let mut trial = point.x.clone();
-        let mut merit_at = |step: &[f64], alpha: f64, trial: &mut Vec<f64>, c: &mut Vec<f64>| {
+        // Backtracking from the full step (after one second-order correction
+        // of it) until the filter accepts a trial point.
+        let here = (point.phi, l1);
+        let slope = dot(&point.grad, &d);
+        let mut evaluate = |step: &[f64], alpha: f64, trial: &mut Vec<f64>, c: &mut Vec<f64>| {
             for i in 0..n {
                 trial[i] = (point.x[i] + alpha * step[i]).clamp(lay.lb[i], lay.ub[i]);
             }
             let phi = nlp.objective(trial, &mut trial_grad);
             nlp.constraints(trial, c, None);
-            phi + penalty * lay.violation(c).0
+            (phi, lay.violation(c).0)
         };
-        let sufficient = |merit: f64, alpha: f64| {
-            merit.is_finite() && merit <= merit0 + settings.armijo * alpha * slope.min(0.0)
-        };
+        let mut trial = point.x.clone();
         let mut alpha = 1.0;
-        let mut accepted = sufficient(merit_at(&d, 1.0, &mut trial, &mut trial_c), 1.0);
-        if !accepted {
-            // Second-order correction against the Maratos effect: re-solve the
-            // QP with the constraints' linearisation shifted to hit c(x + d).
+        let mut verdict = filter.accepts(
+            here,
+            slope,
+            1.0,
+            evaluate(&d, 1.0, &mut trial, &mut trial_c),
+        );
+        if verdict.is_none() {
+            // Second-order correction against the Maratos effect: re-solve
+            // the QP with the linearisation shifted to hit c(x + d).
             for (idx, &(r, col)) in lay.jac.iter().enumerate() {
                 trial_c[r] -= point.jac[idx] * d[col];
             }
@@ -496,15 +485,22 @@ pub fn solve(
             }
             if qp.solve(&p_values, &q, &a_values, &b) == QpStatus::Solved {
                 let corrected = qp.x[..n].to_vec();
-                accepted = sufficient(merit_at(&corrected, 1.0, &mut trial, &mut trial_c), 1.0);
+                let values = evaluate(&corrected, 1.0, &mut trial, &mut trial_c);
+                verdict = filter.accepts(here, slope, 1.0, values);
             }
         }
-        while !accepted {
+        while verdict.is_none() {
             alpha *= 0.5;
             if alpha < settings.min_step {
                 break;
             }
-            accepted = sufficient(merit_at(&d, alpha, &mut trial, &mut trial_c), alpha);
+            let values = evaluate(&d, alpha, &mut trial, &mut trial_c);
+            verdict = filter.accepts(here, slope, alpha, values);
+        }
+        let accepted = verdict.is_some();
+        let grow_filter = verdict == Some(StepKind::Feasibility);
+        if grow_filter {
+            filter.augment(here);
         }
         if !accepted && elastic_step {
             let msg = format!(
@@ -515,7 +511,7 @@ pub fn solve(
         }
         if !accepted {
             let msg = format!(
-                "the line search found no decrease at iteration {iteration} (KKT residual {kkt:.3e})"
+                "the filter line search found no acceptable step at iteration {iteration} (KKT residual {kkt:.3e})"
             );
             return finish(SqpStatus::NumericalError, &point, &z, iteration, kkt, msg);
         }
@@ -599,4 +595,8 @@ fn mirror(block: &mut [f64], n: usize, eps: f64) {
             block[i * n + j] = fixed[(i, j)];
         }
     }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
