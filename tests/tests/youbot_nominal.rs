@@ -105,6 +105,9 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
+    // Measured 56 with the local-phase convexification, 107 with mirrored
+    // blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
+    assert!(sol.iterations <= 90, "{} iterations", sol.iterations);
     let reference = ipopt_time("a");
     assert!(
         (sol.time - reference).abs() <= 5e-3 * reference,

@@ -2,7 +2,9 @@
 //! subproblems solved by Clarabel.
 
 mod bfgs;
+mod convexify;
 mod filter;
+mod layout;
 mod qp;
 mod solver;
 
@@ -53,6 +55,11 @@ pub struct SqpSettings {
     /// limited every step and took 533 iterations; with 1e-8 (and the
     /// filter, which takes the longer steps) 107.
     pub min_curvature: f64,
+    /// Below this constraint violation (∞-norm), after a full step, the exact
+    /// Hessian is convexified on the null space of the expected active rows
+    /// (the Newton step is kept; see `convexify.rs`) rather than mirrored
+    /// block by block. On the youBot: 107 → 56 iterations.
+    pub local_violation: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
     /// Added to the diagonal of the QP Hessian (keeps variables outside all
@@ -75,6 +82,7 @@ impl Default for SqpSettings {
             max_iterations: 3000,
             hessian: HessianStrategy::Exact,
             min_curvature: 1e-8,
+            local_violation: 1e-4,
             initial_hessian: 1.0,
             regularization: 1e-8,
             elastic_penalty: 100.0,

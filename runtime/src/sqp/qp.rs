@@ -14,13 +14,13 @@ use clarabel::solver::{
 /// A sparse matrix pattern given as `(row, col)` entries (repeats allowed:
 /// their values add up), with the map from entries to CSC slots.
 #[derive(Clone, Debug)]
-struct Pattern {
+pub(super) struct Pattern {
     matrix: CscMatrix<f64>,
     slot: Vec<usize>,
 }
 
 impl Pattern {
-    fn new(rows: usize, cols: usize, entries: &[(usize, usize)]) -> Self {
+    pub(super) fn new(rows: usize, cols: usize, entries: &[(usize, usize)]) -> Self {
         let mut order: Vec<usize> = (0..entries.len()).collect();
         order.sort_by_key(|&k| (entries[k].1, entries[k].0));
         let mut colptr = vec![0; cols + 1];
@@ -48,8 +48,13 @@ impl Pattern {
         Pattern { matrix, slot }
     }
 
+    /// The matrix (CSC, rows sorted within each column, no repeats).
+    pub(super) fn matrix(&self) -> &CscMatrix<f64> {
+        &self.matrix
+    }
+
     /// Writes entry values (in entry order) into the matrix.
-    fn set(&mut self, values: &[f64]) {
+    pub(super) fn set(&mut self, values: &[f64]) {
         assert_eq!(values.len(), self.slot.len(), "one value per pattern entry");
         self.matrix.nzval.fill(0.0);
         for (&s, &v) in self.slot.iter().zip(values) {
@@ -85,6 +90,8 @@ pub struct Qp {
     pub x: Vec<f64>,
     /// Dual solution z of the last solve (one per row of A).
     pub z: Vec<f64>,
+    /// Slacks `s = b − A d` of the last solve.
+    pub s: Vec<f64>,
     /// Interior-point iterations of the last solve.
     pub iterations: u32,
 }
@@ -134,6 +141,7 @@ impl Qp {
             solver: None,
             x: vec![0.0; n],
             z: vec![0.0; m],
+            s: vec![0.0; m],
             iterations: 0,
         }
     }
@@ -178,6 +186,7 @@ impl Qp {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 self.x.copy_from_slice(&sol.x);
                 self.z.copy_from_slice(&sol.z);
+                self.s.copy_from_slice(&sol.s);
                 QpStatus::Solved
             }
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {

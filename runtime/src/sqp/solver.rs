@@ -12,249 +12,12 @@
 //! below the tolerance.
 
 use super::bfgs::DampedBfgs;
+use super::convexify::Convexifier;
 use super::filter::{Filter, StepKind};
+use super::layout::Layout;
 use super::qp::{Qp, QpStatus};
 use super::{HessianStrategy, IterationLog, SqpResult, SqpSettings, SqpStatus};
-use crate::nlp::{Element, Nlp};
-
-/// Where a variable's bound rows sit in the QP.
-#[derive(Clone, Copy, Debug)]
-enum BoundRow {
-    Fixed(usize),
-    Range {
-        upper: Option<usize>,
-        lower: Option<usize>,
-    },
-}
-
-/// The QP layout of an NLP: rows of A, entries of P, element maps.
-struct Layout {
-    n: usize,
-    n_eq: usize,
-    n_ineq: usize,
-    lb: Vec<f64>,
-    ub: Vec<f64>,
-    jac: Vec<(usize, usize)>,
-    bound_rows: Vec<BoundRow>,
-    /// First QP row of each block: eq, fixed, ineq, bound.
-    ineq_row: usize,
-    n_rows_zero: usize,
-    n_rows: usize,
-    elements: Vec<Element>,
-    /// For each Jacobian entry: (element, position of its column in the element).
-    entry_element: Vec<Option<(usize, usize)>>,
-    /// P entries: element blocks (upper triangles), then the diagonal.
-    p_entries: Vec<(usize, usize)>,
-}
-
-impl Layout {
-    fn new(nlp: &impl Nlp) -> Layout {
-        let (n, n_eq, n_ineq) = (nlp.n_vars(), nlp.n_eq(), nlp.n_ineq());
-        let (mut lb, mut ub) = (vec![f64::NEG_INFINITY; n], vec![f64::INFINITY; n]);
-        nlp.bounds(&mut lb, &mut ub);
-        let fixed: Vec<usize> = (0..n).filter(|&i| lb[i] == ub[i]).collect();
-        let n_rows_zero = n_eq + fixed.len();
-        let ineq_row = n_rows_zero;
-        let mut row = ineq_row + n_ineq;
-        let mut bound_rows = Vec::with_capacity(n);
-        let mut fixed_row = n_eq;
-        for i in 0..n {
-            if lb[i] == ub[i] {
-                bound_rows.push(BoundRow::Fixed(fixed_row));
-                fixed_row += 1;
-                continue;
-            }
-            let mut next = |finite: bool| {
-                finite.then(|| {
-                    row += 1;
-                    row - 1
-                })
-            };
-            let upper = next(ub[i].is_finite());
-            let lower = next(lb[i].is_finite());
-            bound_rows.push(BoundRow::Range { upper, lower });
-        }
-        let elements = nlp.elements();
-        let jac = nlp.jacobian_structure();
-        let mut element_of_row = vec![None; n_eq + n_ineq];
-        for (e, el) in elements.iter().enumerate() {
-            for &c in &el.constraints {
-                assert!(
-                    element_of_row[c].is_none(),
-                    "constraint {c} is in two elements"
-                );
-                element_of_row[c] = Some(e);
-            }
-        }
-        let entry_element = jac
-            .iter()
-            .map(|&(r, c)| {
-                let e = element_of_row[r]?;
-                elements[e].vars.binary_search(&c).ok().map(|k| (e, k))
-            })
-            .collect();
-        let mut p_entries = Vec::new();
-        for el in &elements {
-            for (a, &i) in el.vars.iter().enumerate() {
-                for &j in &el.vars[a..] {
-                    p_entries.push((i.min(j), i.max(j)));
-                }
-            }
-        }
-        p_entries.extend((0..n).map(|i| (i, i)));
-        Layout {
-            n,
-            n_eq,
-            n_ineq,
-            lb,
-            ub,
-            jac,
-            bound_rows,
-            ineq_row,
-            n_rows_zero,
-            n_rows: row,
-            elements,
-            entry_element,
-            p_entries,
-        }
-    }
-
-    /// Number of elastic variables: `p, m ≥ 0` per equality, `t ≥ 0` per inequality.
-    fn n_elastic(&self) -> usize {
-        2 * self.n_eq + self.n_ineq
-    }
-
-    /// A entries: the Jacobian (its rows moved to their QP rows), ±1 for
-    /// bounds; in elastic mode also `−p + m` on equality rows, `−t` on
-    /// inequality rows and `−(p, m, t) ≤ 0` rows after the bounds.
-    fn a_entries(&self, elastic: bool) -> Vec<(usize, usize)> {
-        let mut a: Vec<(usize, usize)> =
-            self.jac.iter().map(|&(r, c)| (self.qp_row(r), c)).collect();
-        for (i, b) in self.bound_rows.iter().enumerate() {
-            match *b {
-                BoundRow::Fixed(r) => a.push((r, i)),
-                BoundRow::Range { upper, lower } => {
-                    a.extend(upper.map(|r| (r, i)));
-                    a.extend(lower.map(|r| (r, i)));
-                }
-            }
-        }
-        if elastic {
-            let n = self.n;
-            for r in 0..self.n_eq {
-                a.push((r, n + r));
-                a.push((r, n + self.n_eq + r));
-            }
-            for r in 0..self.n_ineq {
-                a.push((self.ineq_row + r, n + 2 * self.n_eq + r));
-            }
-            for k in 0..self.n_elastic() {
-                a.push((self.n_rows + k, n + k));
-            }
-        }
-        a
-    }
-
-    fn qp_row(&self, constraint: usize) -> usize {
-        if constraint < self.n_eq {
-            constraint
-        } else {
-            self.ineq_row + constraint - self.n_eq
-        }
-    }
-
-    /// A values and b for the QP at x with constraint values c and Jacobian j
-    /// (in `a_entries(elastic)` order).
-    fn a_and_b(
-        &self,
-        x: &[f64],
-        c: &[f64],
-        j: &[f64],
-        elastic: bool,
-        a: &mut Vec<f64>,
-        b: &mut Vec<f64>,
-    ) {
-        a.clear();
-        a.extend_from_slice(j);
-        b.clear();
-        b.resize(
-            self.n_rows + if elastic { self.n_elastic() } else { 0 },
-            0.0,
-        );
-        for (r, &cv) in c.iter().enumerate() {
-            b[self.qp_row(r)] = -cv;
-        }
-        for (i, bound) in self.bound_rows.iter().enumerate() {
-            match *bound {
-                BoundRow::Fixed(r) => {
-                    a.push(1.0);
-                    b[r] = self.lb[i] - x[i];
-                }
-                BoundRow::Range { upper, lower } => {
-                    if let Some(r) = upper {
-                        a.push(1.0);
-                        b[r] = self.ub[i] - x[i];
-                    }
-                    if let Some(r) = lower {
-                        a.push(-1.0);
-                        b[r] = x[i] - self.lb[i];
-                    }
-                }
-            }
-        }
-        if elastic {
-            for _ in 0..self.n_eq {
-                a.extend([-1.0, 1.0]);
-            }
-            a.extend(std::iter::repeat_n(-1.0, self.n_ineq + self.n_elastic()));
-        }
-    }
-
-    /// Largest multiplier of a row of g or h (QP multipliers z).
-    fn max_constraint_multiplier(&self, z: &[f64]) -> f64 {
-        z[..self.n_eq]
-            .iter()
-            .chain(&z[self.ineq_row..self.ineq_row + self.n_ineq])
-            .fold(0.0_f64, |m, v| m.max(v.abs()))
-    }
-
-    /// `‖g + J d‖₁ + ‖(h + J d)⁺‖₁`: the violation the QP step predicts.
-    fn linearised_violation(&self, c: &[f64], jac: &[f64], d: &[f64]) -> f64 {
-        let mut lin = c.to_vec();
-        for (idx, &(r, col)) in self.jac.iter().enumerate() {
-            lin[r] += jac[idx] * d[col];
-        }
-        self.violation(&lin).0
-    }
-
-    /// `‖g‖₁ + ‖h⁺‖₁` and `max(‖g‖∞, ‖h⁺‖∞)`.
-    fn violation(&self, c: &[f64]) -> (f64, f64) {
-        let viol = |r: usize, v: f64| if r < self.n_eq { v.abs() } else { v.max(0.0) };
-        c.iter().enumerate().fold((0.0, 0.0), |(s, m), (r, &v)| {
-            (s + viol(r, v), f64::max(m, viol(r, v)))
-        })
-    }
-
-    /// Gradient of each element's Lagrangian at (x, multipliers z of the
-    /// constraint rows), concatenated element by element.
-    fn element_gradients(&self, grad_phi: &[f64], jac: &[f64], z: &[f64], out: &mut Vec<Vec<f64>>) {
-        out.resize_with(self.elements.len(), Vec::new);
-        for (e, el) in self.elements.iter().enumerate() {
-            out[e].clear();
-            out[e].resize(el.vars.len(), 0.0);
-            if el.objective {
-                for (k, &v) in el.vars.iter().enumerate() {
-                    out[e][k] = grad_phi[v];
-                }
-            }
-        }
-        for (idx, &(r, _)) in self.jac.iter().enumerate() {
-            if let Some((e, k)) = self.entry_element[idx] {
-                out[e][k] += z[self.qp_row(r)] * jac[idx];
-            }
-        }
-    }
-}
+use crate::nlp::Nlp;
 
 /// Values of φ, ∇φ, (g, h) and their Jacobian at one point.
 #[derive(Clone)]
@@ -318,6 +81,12 @@ pub fn solve(
     }
     let mut point = Point::evaluate(nlp, &x0, lay.jac.len());
     let mut filter = Filter::new(lay.violation(&point.c).0);
+    let mut convexifier = Convexifier::new(n, &lay.p_entries);
+    let (mut row_term, mut h_values) = (Vec::new(), Vec::new());
+    // Step length of the last iteration (the local phase needs a full step).
+    let mut last_alpha = 0.0;
+    let mut active = vec![false; lay.n_rows];
+    let mut next_active = active.clone();
     let mut z = vec![0.0; lay.n_rows];
     let (mut p_values, mut a_values, mut b) = (Vec::new(), Vec::new(), Vec::new());
     let (mut grads_old, mut grads_new) = (Vec::new(), Vec::new());
@@ -362,25 +131,49 @@ pub fn solve(
             have_exact = nlp.lagrangian_hessians(&point.x, &zc, &mut exact_blocks);
         }
         let exact = have_exact && iteration > 0;
-        p_values.clear();
-        for (e, el) in lay.elements.iter().enumerate() {
-            let k = el.vars.len();
-            let m = if exact {
-                mirror(&mut exact_blocks[e], k, settings.min_curvature);
-                &exact_blocks[e][..]
+        // In the local phase (nearly feasible after a full step) the exact
+        // Hessian is convexified on the active rows' null space, which keeps
+        // the Newton step; else, or if that fails, each element block is
+        // mirrored.
+        let mut rho = 0.0;
+        let local =
+            exact && lay.violation(&point.c).1 <= settings.local_violation && last_alpha == 1.0;
+        if local {
+            lay.assemble(|e| &exact_blocks[e], settings.regularization, &mut h_values);
+            lay.active_row_term(&point.jac, &active, &mut row_term);
+            rho = convexifier
+                .convexify(&h_values, &row_term, &mut p_values)
+                .unwrap_or(0.0);
+        }
+        let mirror_blocks = |exact_blocks: &mut Vec<Vec<f64>>, p_values: &mut Vec<f64>| {
+            for (e, el) in lay.elements.iter().enumerate() {
+                mirror(&mut exact_blocks[e], el.vars.len(), settings.min_curvature);
+            }
+            lay.assemble(|e| &exact_blocks[e], settings.regularization, p_values);
+        };
+        if rho == 0.0 {
+            if exact {
+                mirror_blocks(&mut exact_blocks, &mut p_values);
             } else {
-                blocks[e].matrix()
-            };
-            for a in 0..k {
-                for c in a..k {
-                    p_values.push(m[a * k + c]);
-                }
+                lay.assemble(
+                    |e| blocks[e].matrix(),
+                    settings.regularization,
+                    &mut p_values,
+                );
             }
         }
-        p_values.extend(std::iter::repeat_n(settings.regularization, n));
         lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
-        let mut status = plain.solve(&p_values, &point.grad, &a_values, &b);
-        let mut q = point.grad.clone();
+        let mut q = vec![0.0; n];
+        lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
+        let mut status = plain.solve(&p_values, &q, &a_values, &b);
+        if rho > 0.0 && status != QpStatus::Solved {
+            // The active-row term can leave the QP too ill-conditioned for
+            // Clarabel: retry with the mirrored blocks.
+            rho = 0.0;
+            mirror_blocks(&mut exact_blocks, &mut p_values);
+            q.copy_from_slice(&point.grad);
+            status = plain.solve(&p_values, &q, &a_values, &b);
+        }
         // Elastic mode when the linearisation is inconsistent, or so nearly
         // so that the multipliers explode (SNOPT's rule) or Clarabel cannot
         // finish: the elastic QP is always feasible, and its multipliers are
@@ -409,8 +202,9 @@ pub fn solve(
                 )
             });
             p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
-            q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
             lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a_values, &mut b);
+            lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
+            q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
             status = qp_el.solve(&p_values, &q, &a_values, &b);
             qp_el
         };
@@ -420,10 +214,11 @@ pub fn solve(
         }
         let d = qp.x[..n].to_vec();
         z.copy_from_slice(&qp.z[..lay.n_rows]);
+        lay.update_active(&z, &qp.s[..lay.n_rows], &mut next_active);
         let qp_iterations = qp.iterations;
 
         // KKT residual at the current point with the QP's multipliers.
-        let optimality = kkt_residual(&lay, &point, &z);
+        let optimality = lay.kkt_residual(&point.x, &point.grad, &point.c, &point.jac, &z);
         let (l1, linf) = lay.violation(&point.c);
         kkt = optimality.max(linf);
         let step_norm = d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -483,6 +278,7 @@ pub fn solve(
             for (r, &cv) in trial_c.iter().enumerate() {
                 b[lay.qp_row(r)] = -cv;
             }
+            lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
             if qp.solve(&p_values, &q, &a_values, &b) == QpStatus::Solved {
                 let corrected = qp.x[..n].to_vec();
                 let values = evaluate(&corrected, 1.0, &mut trial, &mut trial_c);
@@ -502,7 +298,7 @@ pub fn solve(
         if grow_filter {
             filter.augment(here);
         }
-        if !accepted && elastic_step {
+        if !accepted && elastic_step && linf > settings.feasibility_tolerance {
             let msg = format!(
                 "the constraint violation {linf:.3e} cannot be reduced further (iteration {iteration}): \
                  the problem is locally infeasible"
@@ -516,6 +312,7 @@ pub fn solve(
             return finish(SqpStatus::NumericalError, &point, &z, iteration, kkt, msg);
         }
         log(&IterationLog { alpha, ..entry });
+        last_alpha = alpha;
 
         // Move, then (quasi-Newton) update each element's block with the new multipliers.
         let next = Point::evaluate(nlp, &trial, lay.jac.len());
@@ -537,6 +334,7 @@ pub fn solve(
             }
         }
         point = next;
+        std::mem::swap(&mut active, &mut next_active);
     }
     let msg = format!("no convergence in {} iterations", settings.max_iterations);
     finish(
@@ -547,36 +345,6 @@ pub fn solve(
         kkt,
         msg,
     )
-}
-
-/// `max(‖∇φ + Aᵀz‖∞, max|zᵢ hᵢ|, max|z_b · slack_b|)` at the point:
-/// stationarity and complementarity (feasibility is checked separately).
-fn kkt_residual(lay: &Layout, p: &Point, z: &[f64]) -> f64 {
-    let mut stat = p.grad.clone();
-    for (idx, &(r, c)) in lay.jac.iter().enumerate() {
-        stat[c] += z[lay.qp_row(r)] * p.jac[idx];
-    }
-    let mut comp: f64 = 0.0;
-    for (i, bound) in lay.bound_rows.iter().enumerate() {
-        match *bound {
-            BoundRow::Fixed(r) => stat[i] += z[r],
-            BoundRow::Range { upper, lower } => {
-                if let Some(r) = upper {
-                    stat[i] += z[r];
-                    comp = comp.max((z[r] * (lay.ub[i] - p.x[i])).abs());
-                }
-                if let Some(r) = lower {
-                    stat[i] -= z[r];
-                    comp = comp.max((z[r] * (p.x[i] - lay.lb[i])).abs());
-                }
-            }
-        }
-    }
-    for r in 0..lay.n_ineq {
-        comp = comp.max((z[lay.ineq_row + r] * p.c[lay.n_eq + r]).abs());
-    }
-    let stationarity = stat.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    stationarity.max(comp)
 }
 
 /// Makes a symmetric block positive definite by mirroring its eigenvalues:

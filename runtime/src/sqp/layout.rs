@@ -1,0 +1,397 @@
+//! The QP layout of an NLP: which QP row holds which constraint or bound,
+//! the sparsity patterns of P and A, the maps to Lagrangian elements, and
+//! the quantities computed from them (violation, KKT residual).
+//!
+//! QP rows: equalities g, then fixed variables (Clarabel's zero cone), then
+//! inequalities h, then a row per finite bound of the other variables; in
+//! elastic mode also the sign rows of the elastic variables.
+
+use crate::nlp::{Element, Nlp};
+
+/// Where a variable's bound rows sit in the QP.
+#[derive(Clone, Copy, Debug)]
+enum BoundRow {
+    Fixed(usize),
+    Range {
+        upper: Option<usize>,
+        lower: Option<usize>,
+    },
+}
+
+impl BoundRow {
+    /// The QP rows with their coefficient `±1` of the variable.
+    fn rows(self) -> impl Iterator<Item = (usize, f64)> {
+        let (upper, lower) = match self {
+            BoundRow::Fixed(r) => (Some(r), None),
+            BoundRow::Range { upper, lower } => (upper, lower),
+        };
+        let upper = upper.map(|r| (r, 1.0));
+        upper.into_iter().chain(lower.map(|r| (r, -1.0)))
+    }
+}
+
+/// The QP layout of an NLP: rows of A, entries of P, element maps.
+pub(super) struct Layout {
+    pub n: usize,
+    pub n_eq: usize,
+    pub n_ineq: usize,
+    pub lb: Vec<f64>,
+    pub ub: Vec<f64>,
+    pub jac: Vec<(usize, usize)>,
+    bound_rows: Vec<BoundRow>,
+    /// First QP row of the inequalities.
+    ineq_row: usize,
+    /// Zero-cone rows (equalities, fixed variables).
+    pub n_rows_zero: usize,
+    /// Rows without the elastic sign rows.
+    pub n_rows: usize,
+    pub elements: Vec<Element>,
+    /// For each Jacobian entry: (element, position of its column in the element).
+    entry_element: Vec<Option<(usize, usize)>>,
+    /// P entries: element blocks (upper triangles), then one per pair of
+    /// entries in a Jacobian row (for the active-row term of
+    /// [`convexify`](super::convexify)), then the diagonal from `diagonal`.
+    pub p_entries: Vec<(usize, usize)>,
+    /// The pairs: (constraint row, Jacobian entry, Jacobian entry).
+    row_pairs: Vec<(usize, usize, usize)>,
+    diagonal: usize,
+}
+
+impl Layout {
+    pub fn new(nlp: &impl Nlp) -> Layout {
+        let (n, n_eq, n_ineq) = (nlp.n_vars(), nlp.n_eq(), nlp.n_ineq());
+        let (mut lb, mut ub) = (vec![f64::NEG_INFINITY; n], vec![f64::INFINITY; n]);
+        nlp.bounds(&mut lb, &mut ub);
+        let fixed: Vec<usize> = (0..n).filter(|&i| lb[i] == ub[i]).collect();
+        let n_rows_zero = n_eq + fixed.len();
+        let ineq_row = n_rows_zero;
+        let mut row = ineq_row + n_ineq;
+        let mut bound_rows = Vec::with_capacity(n);
+        let mut fixed_row = n_eq;
+        for i in 0..n {
+            if lb[i] == ub[i] {
+                bound_rows.push(BoundRow::Fixed(fixed_row));
+                fixed_row += 1;
+                continue;
+            }
+            let mut next = |finite: bool| {
+                finite.then(|| {
+                    row += 1;
+                    row - 1
+                })
+            };
+            let upper = next(ub[i].is_finite());
+            let lower = next(lb[i].is_finite());
+            bound_rows.push(BoundRow::Range { upper, lower });
+        }
+        let elements = nlp.elements();
+        let jac = nlp.jacobian_structure();
+        let mut element_of_row = vec![None; n_eq + n_ineq];
+        for (e, el) in elements.iter().enumerate() {
+            for &c in &el.constraints {
+                assert!(
+                    element_of_row[c].is_none(),
+                    "constraint {c} is in two elements"
+                );
+                element_of_row[c] = Some(e);
+            }
+        }
+        let entry_element = jac
+            .iter()
+            .map(|&(r, c)| {
+                let e = element_of_row[r]?;
+                elements[e].vars.binary_search(&c).ok().map(|k| (e, k))
+            })
+            .collect();
+        let mut p_entries = Vec::new();
+        for el in &elements {
+            for (a, &i) in el.vars.iter().enumerate() {
+                for &j in &el.vars[a..] {
+                    p_entries.push((i.min(j), i.max(j)));
+                }
+            }
+        }
+        let mut entries_of_row = vec![Vec::new(); n_eq + n_ineq];
+        for (idx, &(r, _)) in jac.iter().enumerate() {
+            entries_of_row[r].push(idx);
+        }
+        let mut row_pairs = Vec::new();
+        for (r, entries) in entries_of_row.iter().enumerate() {
+            for (k, &a) in entries.iter().enumerate() {
+                for &b in &entries[k..] {
+                    let (ca, cb) = (jac[a].1, jac[b].1);
+                    p_entries.push((ca.min(cb), ca.max(cb)));
+                    row_pairs.push((r, a, b));
+                }
+            }
+        }
+        let diagonal = p_entries.len();
+        p_entries.extend((0..n).map(|i| (i, i)));
+        Layout {
+            n,
+            n_eq,
+            n_ineq,
+            lb,
+            ub,
+            jac,
+            bound_rows,
+            ineq_row,
+            n_rows_zero,
+            n_rows: row,
+            elements,
+            entry_element,
+            p_entries,
+            row_pairs,
+            diagonal,
+        }
+    }
+
+    /// P values (entry order) from the element blocks (row-major, dense
+    /// over each element's variables), the active-row pairs at 0 and the
+    /// diagonal at `regularization`.
+    pub fn assemble<'b>(
+        &self,
+        block: impl Fn(usize) -> &'b [f64],
+        regularization: f64,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        for (e, el) in self.elements.iter().enumerate() {
+            let (k, m) = (el.vars.len(), block(e));
+            for a in 0..k {
+                out.extend_from_slice(&m[a * k + a..(a + 1) * k]);
+            }
+        }
+        out.resize(self.diagonal, 0.0);
+        out.extend(std::iter::repeat_n(regularization, self.n));
+    }
+
+    /// Rows expected active in the next QP: every equality, and each
+    /// inequality or bound whose last QP multiplier exceeds its slack.
+    pub fn update_active(&self, z: &[f64], slack: &[f64], active: &mut [bool]) {
+        for r in 0..self.n_rows {
+            active[r] = r < self.n_rows_zero || z[r] > slack[r];
+        }
+    }
+
+    /// `Σ_{i∈W} aᵢaᵢᵀ` in P entry order (zero on the element blocks).
+    pub fn active_row_term(&self, jac: &[f64], active: &[bool], out: &mut Vec<f64>) {
+        out.clear();
+        out.resize(self.p_entries.len(), 0.0);
+        let pairs = self.diagonal - self.row_pairs.len()..self.diagonal;
+        for (o, &(r, a, b)) in out[pairs].iter_mut().zip(&self.row_pairs) {
+            if active[self.qp_row(r)] {
+                *o = jac[a] * jac[b];
+            }
+        }
+        for (i, bound) in self.bound_rows.iter().enumerate() {
+            for (r, _) in bound.rows() {
+                if active[r] {
+                    out[self.diagonal + i] += 1.0;
+                }
+            }
+        }
+    }
+
+    /// `q = ∇φ − ρ Σ_{i∈W} bᵢaᵢ` (first n entries), the linear part of the
+    /// active-row term for the QP right-hand side b.
+    pub fn shifted_gradient(
+        &self,
+        grad: &[f64],
+        jac: &[f64],
+        b: &[f64],
+        active: &[bool],
+        rho: f64,
+        q: &mut [f64],
+    ) {
+        q[..self.n].copy_from_slice(grad);
+        if rho == 0.0 {
+            return;
+        }
+        for (idx, &(r, c)) in self.jac.iter().enumerate() {
+            let row = self.qp_row(r);
+            if active[row] {
+                q[c] -= rho * b[row] * jac[idx];
+            }
+        }
+        for (i, bound) in self.bound_rows.iter().enumerate() {
+            for (r, sign) in bound.rows() {
+                if active[r] {
+                    q[i] -= rho * b[r] * sign;
+                }
+            }
+        }
+    }
+
+    /// Number of elastic variables: `p, m ≥ 0` per equality, `t ≥ 0` per inequality.
+    pub fn n_elastic(&self) -> usize {
+        2 * self.n_eq + self.n_ineq
+    }
+
+    /// A entries: the Jacobian (its rows moved to their QP rows), ±1 for
+    /// bounds; in elastic mode also `−p + m` on equality rows, `−t` on
+    /// inequality rows and `−(p, m, t) ≤ 0` rows after the bounds.
+    pub fn a_entries(&self, elastic: bool) -> Vec<(usize, usize)> {
+        let mut a: Vec<(usize, usize)> =
+            self.jac.iter().map(|&(r, c)| (self.qp_row(r), c)).collect();
+        for (i, b) in self.bound_rows.iter().enumerate() {
+            match *b {
+                BoundRow::Fixed(r) => a.push((r, i)),
+                BoundRow::Range { upper, lower } => {
+                    a.extend(upper.map(|r| (r, i)));
+                    a.extend(lower.map(|r| (r, i)));
+                }
+            }
+        }
+        if elastic {
+            let n = self.n;
+            for r in 0..self.n_eq {
+                a.push((r, n + r));
+                a.push((r, n + self.n_eq + r));
+            }
+            for r in 0..self.n_ineq {
+                a.push((self.ineq_row + r, n + 2 * self.n_eq + r));
+            }
+            for k in 0..self.n_elastic() {
+                a.push((self.n_rows + k, n + k));
+            }
+        }
+        a
+    }
+
+    pub fn qp_row(&self, constraint: usize) -> usize {
+        if constraint < self.n_eq {
+            constraint
+        } else {
+            self.ineq_row + constraint - self.n_eq
+        }
+    }
+
+    /// A values and b for the QP at x with constraint values c and Jacobian j
+    /// (in `a_entries(elastic)` order).
+    pub fn a_and_b(
+        &self,
+        x: &[f64],
+        c: &[f64],
+        j: &[f64],
+        elastic: bool,
+        a: &mut Vec<f64>,
+        b: &mut Vec<f64>,
+    ) {
+        a.clear();
+        a.extend_from_slice(j);
+        b.clear();
+        b.resize(
+            self.n_rows + if elastic { self.n_elastic() } else { 0 },
+            0.0,
+        );
+        for (r, &cv) in c.iter().enumerate() {
+            b[self.qp_row(r)] = -cv;
+        }
+        for (i, bound) in self.bound_rows.iter().enumerate() {
+            match *bound {
+                BoundRow::Fixed(r) => {
+                    a.push(1.0);
+                    b[r] = self.lb[i] - x[i];
+                }
+                BoundRow::Range { upper, lower } => {
+                    if let Some(r) = upper {
+                        a.push(1.0);
+                        b[r] = self.ub[i] - x[i];
+                    }
+                    if let Some(r) = lower {
+                        a.push(-1.0);
+                        b[r] = x[i] - self.lb[i];
+                    }
+                }
+            }
+        }
+        if elastic {
+            for _ in 0..self.n_eq {
+                a.extend([-1.0, 1.0]);
+            }
+            a.extend(std::iter::repeat_n(-1.0, self.n_ineq + self.n_elastic()));
+        }
+    }
+
+    /// Largest multiplier of a row of g or h (QP multipliers z).
+    pub fn max_constraint_multiplier(&self, z: &[f64]) -> f64 {
+        z[..self.n_eq]
+            .iter()
+            .chain(&z[self.ineq_row..self.ineq_row + self.n_ineq])
+            .fold(0.0_f64, |m, v| m.max(v.abs()))
+    }
+
+    /// `‖g + J d‖₁ + ‖(h + J d)⁺‖₁`: the violation the QP step predicts.
+    pub fn linearised_violation(&self, c: &[f64], jac: &[f64], d: &[f64]) -> f64 {
+        let mut lin = c.to_vec();
+        for (idx, &(r, col)) in self.jac.iter().enumerate() {
+            lin[r] += jac[idx] * d[col];
+        }
+        self.violation(&lin).0
+    }
+
+    /// `‖g‖₁ + ‖h⁺‖₁` and `max(‖g‖∞, ‖h⁺‖∞)`.
+    pub fn violation(&self, c: &[f64]) -> (f64, f64) {
+        let viol = |r: usize, v: f64| if r < self.n_eq { v.abs() } else { v.max(0.0) };
+        c.iter().enumerate().fold((0.0, 0.0), |(s, m), (r, &v)| {
+            (s + viol(r, v), f64::max(m, viol(r, v)))
+        })
+    }
+
+    /// Gradient of each element's Lagrangian at (x, multipliers z of the
+    /// constraint rows), concatenated element by element.
+    pub fn element_gradients(
+        &self,
+        grad_phi: &[f64],
+        jac: &[f64],
+        z: &[f64],
+        out: &mut Vec<Vec<f64>>,
+    ) {
+        out.resize_with(self.elements.len(), Vec::new);
+        for (e, el) in self.elements.iter().enumerate() {
+            out[e].clear();
+            out[e].resize(el.vars.len(), 0.0);
+            if el.objective {
+                for (k, &v) in el.vars.iter().enumerate() {
+                    out[e][k] = grad_phi[v];
+                }
+            }
+        }
+        for (idx, &(r, _)) in self.jac.iter().enumerate() {
+            if let Some((e, k)) = self.entry_element[idx] {
+                out[e][k] += z[self.qp_row(r)] * jac[idx];
+            }
+        }
+    }
+
+    /// `max(‖∇φ + Aᵀz‖∞, max|zᵢ hᵢ|, max|z_b · slack_b|)` at the point:
+    /// stationarity and complementarity (feasibility is checked separately).
+    pub fn kkt_residual(&self, x: &[f64], grad: &[f64], c: &[f64], jac: &[f64], z: &[f64]) -> f64 {
+        let mut stat = grad.to_vec();
+        for (idx, &(r, col)) in self.jac.iter().enumerate() {
+            stat[col] += z[self.qp_row(r)] * jac[idx];
+        }
+        let mut comp: f64 = 0.0;
+        for (i, bound) in self.bound_rows.iter().enumerate() {
+            match *bound {
+                BoundRow::Fixed(r) => stat[i] += z[r],
+                BoundRow::Range { upper, lower } => {
+                    if let Some(r) = upper {
+                        stat[i] += z[r];
+                        comp = comp.max((z[r] * (self.ub[i] - x[i])).abs());
+                    }
+                    if let Some(r) = lower {
+                        stat[i] -= z[r];
+                        comp = comp.max((z[r] * (x[i] - self.lb[i])).abs());
+                    }
+                }
+            }
+        }
+        for r in 0..self.n_ineq {
+            comp = comp.max((z[self.ineq_row + r] * c[self.n_eq + r]).abs());
+        }
+        let stationarity = stat.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        stationarity.max(comp)
+    }
+}
