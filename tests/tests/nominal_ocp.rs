@@ -73,11 +73,7 @@ fn triple_integrator_time_matches_the_closed_form() {
     let (d, jerk) = (1.0, 2.5);
     let m = PointMass::default();
     let problem = spec([Some(0.0); 3], [Some(d), Some(0.0), Some(0.0)], jerk, 20);
-    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |l| {
-        if std::env::var("SQP_LOG").is_ok() {
-            eprintln!("{l:?}")
-        }
-    });
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |_| {});
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
     let t_star = (32.0 * d / jerk).cbrt();
     assert!(

@@ -9,17 +9,19 @@ use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::YoubotGlass;
 
-/// Solves the built-in scenario from the default guess, or from IPOPT's
-/// solution of `variant` when given.
-fn solve_from(
+/// Solves the built-in scenario from the default guess (with the scenario's
+/// or the given initial T), or from IPOPT's solution of `variant` if given.
+fn solve_with(
     path_constraints: PathConstraints,
     ipopt_variant: Option<&str>,
+    initial_time: Option<f64>,
 ) -> (YoubotGlass, NominalSolution) {
     let mut m = YoubotGlass::default();
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let mut spec = scenario.resolve(&mut m).unwrap();
     spec.path_constraints = path_constraints;
+    spec.initial_time = initial_time.unwrap_or(spec.initial_time);
     let guess = ipopt_variant.map(|variant| {
         let r = &ipopt_reference()[variant];
         let rows = |key: &str| -> Vec<Vec<f64>> { serde_json::from_value(r[key].clone()).unwrap() };
@@ -39,7 +41,7 @@ fn solve_from(
 }
 
 fn solve(path_constraints: PathConstraints) -> (YoubotGlass, NominalSolution) {
-    solve_from(path_constraints, None)
+    solve_with(path_constraints, None, None)
 }
 
 /// IPOPT's solutions of the same transcription (`bench/ipopt/nominal_reference.json`).
@@ -105,7 +107,7 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
-    // Measured 56 with the local-phase convexification, 107 with mirrored
+    // Measured 60 with the local-phase convexification, 107 with mirrored
     // blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
     assert!(sol.iterations <= 90, "{} iterations", sol.iterations);
     let reference = ipopt_time("a");
@@ -143,7 +145,7 @@ fn unstrained_solve_converges() {
 fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
     for (variant, path_constraints) in [("a", PathConstraints::Nodes), ("b", PathConstraints::Off)]
     {
-        let (_, sol) = solve_from(path_constraints, Some(variant));
+        let (_, sol) = solve_with(path_constraints, Some(variant), None);
         check_nodes(&sol);
         assert!(
             sol.iterations <= 3,
@@ -175,13 +177,7 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
 #[test]
 fn converges_from_initial_times_far_from_the_optimum() {
     for initial_time in [0.5, 3.0] {
-        let mut m = YoubotGlass::default();
-        let scenario =
-            Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml")
-                .unwrap();
-        let mut spec = scenario.resolve(&mut m).unwrap();
-        spec.initial_time = initial_time;
-        let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
+        let (_, sol) = solve_with(PathConstraints::Nodes, None, Some(initial_time));
         check_nodes(&sol);
         let reference = ipopt_time("a");
         assert!(

@@ -116,7 +116,9 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     /// [`Guess::new`]) instead of the default interpolation.
     pub fn warm_start(&mut self, guess: Guess) {
         assert!(
-            guess.s().len() == self.spec.pieces + 1 && guess.s()[0].len() == M::NS,
+            guess.s().len() == self.spec.pieces + 1
+                && guess.s().iter().all(|s| s.len() == M::NS)
+                && guess.v().iter().all(|v| v.len() == M::NQ),
             "a guess made for another problem"
         );
         self.guess = Some(guess);

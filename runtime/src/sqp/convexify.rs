@@ -104,7 +104,7 @@ impl Convexifier {
             self.is_positive_definite(&trial)
         });
         self.trial = trial;
-        let rho = found? * RHO_MARGIN;
+        let rho = (found? * RHO_MARGIN).min(10f64.powi(*RHO_EXPONENTS.end()));
         fill(rho, p);
         Some(rho)
     }

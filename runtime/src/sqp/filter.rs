@@ -59,10 +59,8 @@ impl Filter {
         if !(phi.is_finite() && theta.is_finite()) || theta >= self.theta_max {
             return None;
         }
-        let dominated = self
-            .entries
-            .iter()
-            .any(|&(t, p)| theta >= (1.0 - GAMMA_THETA) * t && phi >= p - GAMMA_PHI * t);
+        // The entries already carry the margins (see `augment`).
+        let dominated = self.entries.iter().any(|&(t, p)| theta >= t && phi >= p);
         if dominated {
             return None;
         }

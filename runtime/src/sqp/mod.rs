@@ -22,7 +22,7 @@ pub enum SqpStatus {
     Infeasible,
     /// The iteration limit was reached.
     MaxIterations,
-    /// NaN/∞ in the model, a failed QP, or no merit decrease along the step.
+    /// NaN/∞ in the model, a failed QP, or no step the filter accepts.
     NumericalError,
 }
 
@@ -31,8 +31,9 @@ pub enum SqpStatus {
 #[serde(rename_all = "kebab-case")]
 pub enum HessianStrategy {
     /// The problem's exact element Hessians ([`Nlp::lagrangian_hessians`](crate::nlp::Nlp::lagrangian_hessians)),
-    /// eigenvalues mirrored to be ≥ `min_curvature`; falls back to BFGS if the
-    /// problem has none.
+    /// eigenvalues mirrored to be ≥ `min_curvature`, or in the local phase
+    /// convexified on the active rows' null space (`convexify.rs`); falls
+    /// back to BFGS if the problem has none.
     #[default]
     Exact,
     /// Damped BFGS per element.
@@ -58,7 +59,7 @@ pub struct SqpSettings {
     /// Below this constraint violation (∞-norm), after a full step, the exact
     /// Hessian is convexified on the null space of the expected active rows
     /// (the Newton step is kept; see `convexify.rs`) rather than mirrored
-    /// block by block. On the youBot: 107 → 56 iterations.
+    /// block by block. On the youBot: 107 → 60 iterations.
     pub local_violation: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
@@ -66,7 +67,9 @@ pub struct SqpSettings {
     /// elements bounded).
     pub regularization: f64,
     /// ℓ₁ penalty of the elastic QP used when the linearised constraints are
-    /// inconsistent …
+    /// inconsistent … (It bounds the multipliers, and so the next exact
+    /// Hessian; on the youBot 1e2 solves from every T₀ in 0.3…8 s, 1e4 from
+    /// 6 of 11.)
     pub elastic_penalty: f64,
     /// … or when a QP multiplier exceeds this.
     pub max_multiplier: f64,

@@ -5,8 +5,9 @@
 //! `min ½ dᵀBd + ∇φᵀd` s.t. `g + J_g d = 0`, `h + J_h d ≤ 0`, `lb ≤ x + d ≤ ub`
 //! gives a step d and new multipliers (its ℓ₁-elastic form when that is
 //! inconsistent or nearly so). The step length α backtracks from 1 until the
-//! [`Filter`] accepts `x + αd`. B is assembled from the exact Hessian of each
-//! Lagrangian element, its eigenvalues mirrored, or from damped-BFGS blocks.
+//! [`Filter`] accepts `x + αd`. B is the exact Hessian, each Lagrangian
+//! element's eigenvalues mirrored or, nearly feasible, convexified on the
+//! null space of the active rows ([`Convexifier`]); or damped-BFGS blocks.
 //! The iteration stops when the KKT residual — stationarity of the
 //! Lagrangian, primal feasibility and complementarity, each in ∞-norm — is
 //! below the tolerance.
@@ -92,11 +93,16 @@ pub fn solve(
     let (mut grads_old, mut grads_new) = (Vec::new(), Vec::new());
     let mut trial_c = vec![0.0; point.c.len()];
     let mut trial_grad = vec![0.0; n];
-    let mut kkt = f64::INFINITY;
+    let mut kkt;
     let mut exact_blocks: Vec<Vec<f64>> = vec![Vec::new(); lay.elements.len()];
     let mut have_exact = settings.hessian == HessianStrategy::Exact;
-    let finish = |status, point: &Point, z: &[f64], iterations, kkt, message: String| {
+    // The result at `point` with multipliers z; its KKT residual is
+    // recomputed there, so that it belongs to the returned iterate.
+    let finish = |status, point: &Point, z: &[f64], iterations, message: String| {
         let (_, violation) = lay.violation(&point.c);
+        let kkt = lay
+            .kkt_residual(&point.x, &point.grad, &point.c, &point.jac, z)
+            .max(violation);
         SqpResult {
             status,
             x: point.x.clone(),
@@ -116,7 +122,6 @@ pub fn solve(
             &point,
             &z,
             0,
-            kkt,
             "the initial guess evaluates to NaN or ∞".into(),
         );
     }
@@ -210,7 +215,7 @@ pub fn solve(
         };
         if status != QpStatus::Solved {
             let msg = format!("the QP solver failed at iteration {iteration} ({status:?})");
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, kkt, msg);
+            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
         }
         let d = qp.x[..n].to_vec();
         z.copy_from_slice(&qp.z[..lay.n_rows]);
@@ -233,7 +238,7 @@ pub fn solve(
         };
         if optimality <= settings.tolerance && linf <= settings.feasibility_tolerance {
             log(&entry);
-            return finish(SqpStatus::Solved, &point, &z, iteration, kkt, String::new());
+            return finish(SqpStatus::Solved, &point, &z, iteration, String::new());
         }
 
         let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
@@ -247,7 +252,7 @@ pub fn solve(
                 "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): \
                  the problem is locally infeasible"
             );
-            return finish(SqpStatus::Infeasible, &point, &z, iteration, kkt, msg);
+            return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
         }
         // Backtracking from the full step (after one second-order correction
         // of it) until the filter accepts a trial point.
@@ -263,15 +268,12 @@ pub fn solve(
         };
         let mut trial = point.x.clone();
         let mut alpha = 1.0;
-        let mut verdict = filter.accepts(
-            here,
-            slope,
-            1.0,
-            evaluate(&d, 1.0, &mut trial, &mut trial_c),
-        );
-        if verdict.is_none() {
-            // Second-order correction against the Maratos effect: re-solve
-            // the QP with the linearisation shifted to hit c(x + d).
+        let full = evaluate(&d, 1.0, &mut trial, &mut trial_c);
+        let mut verdict = filter.accepts(here, slope, 1.0, full);
+        if verdict.is_none() && full.1 >= l1 {
+            // Second-order correction against the Maratos effect (the full
+            // step raised the violation): re-solve the QP with the
+            // linearisation shifted to hit c(x + d).
             for (idx, &(r, col)) in lay.jac.iter().enumerate() {
                 trial_c[r] -= point.jac[idx] * d[col];
             }
@@ -303,13 +305,13 @@ pub fn solve(
                 "the constraint violation {linf:.3e} cannot be reduced further (iteration {iteration}): \
                  the problem is locally infeasible"
             );
-            return finish(SqpStatus::Infeasible, &point, &z, iteration, kkt, msg);
+            return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
         }
         if !accepted {
             let msg = format!(
                 "the filter line search found no acceptable step at iteration {iteration} (KKT residual {kkt:.3e})"
             );
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, kkt, msg);
+            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
         }
         log(&IterationLog { alpha, ..entry });
         last_alpha = alpha;
@@ -318,7 +320,7 @@ pub fn solve(
         let next = Point::evaluate(nlp, &trial, lay.jac.len());
         if !next.is_finite() {
             let msg = format!("the model evaluates to NaN or ∞ at iteration {iteration}");
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, kkt, msg);
+            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
         }
         if !have_exact {
             lay.element_gradients(&point.grad, &point.jac, &z, &mut grads_old);
@@ -342,7 +344,6 @@ pub fn solve(
         &point,
         &z,
         settings.max_iterations,
-        kkt,
         msg,
     )
 }
