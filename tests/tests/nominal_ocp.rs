@@ -1,7 +1,7 @@
 //! The nominal time-optimal OCP on problems with known optima.
 
 use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
-use vitrum::sqp::{SqpSettings, SqpStatus};
+use vitrum::sqp::{HessianStrategy, SqpSettings, SqpStatus};
 
 vitrum::model! {
     /// A unit point mass on a line: θ̈ = u, u̇ = v.
@@ -31,9 +31,19 @@ fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, pieces: usi
 }
 
 /// Double integrator in (θ̇, u): rest to rest over distance d with |u̇| ≤ 1
-/// takes T* = 2√d, with one switch of v from +1 to −1 at T/2.
+/// takes T* = 2√d, with one switch of v from +1 to −1 at T/2; with the exact
+/// Hessian and with damped BFGS.
 #[test]
 fn double_integrator_is_bang_bang_with_t_equal_two_sqrt_d() {
+    for hessian in [HessianStrategy::Exact, HessianStrategy::Bfgs] {
+        double_integrator(&SqpSettings {
+            hessian,
+            ..SqpSettings::default()
+        });
+    }
+}
+
+fn double_integrator(settings: &SqpSettings) {
     let d = 1.7;
     let m = PointMass::default();
     let problem = spec(
@@ -42,8 +52,14 @@ fn double_integrator_is_bang_bang_with_t_equal_two_sqrt_d() {
         1.0,
         20,
     );
-    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |_| {});
-    assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
+    let sol = solve_nominal(&m, problem, None, settings, 4, |_| {});
+    assert_eq!(
+        sol.status,
+        SqpStatus::Solved,
+        "{:?}: {}",
+        settings.hessian,
+        sol.message
+    );
     let t_star = 2.0 * d.sqrt();
     assert!(
         (sol.time - t_star).abs() < 1e-4,
