@@ -56,6 +56,17 @@ fn ipopt_time(variant: &str) -> f64 {
     ipopt_reference()[variant]["T_star"].as_f64().unwrap()
 }
 
+/// T within 0.5 % of IPOPT's for `variant`: the spread of the OCP's local
+/// minima (bench/ipopt/README.md), so any of them passes.
+fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
+    let reference = ipopt_time(variant);
+    assert!(
+        (sol.time - reference).abs() <= 5e-3 * reference,
+        "{context}: T = {}, IPOPT ({variant}) {reference}",
+        sol.time
+    );
+}
+
 fn check_nodes(sol: &NominalSolution) {
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
     assert!(
@@ -110,12 +121,7 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     // Measured 60 with the local-phase convexification, 107 with mirrored
     // blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
     assert!(sol.iterations <= 90, "{} iterations", sol.iterations);
-    let reference = ipopt_time("a");
-    assert!(
-        (sol.time - reference).abs() <= 5e-3 * reference,
-        "T = {}, IPOPT {reference}",
-        sol.time
-    );
+    assert_near_ipopt(&sol, "a", "default guess");
 }
 
 #[test]
@@ -128,12 +134,7 @@ fn unstrained_solve_converges() {
         "σx max {}",
         sol.max_measures[0]
     );
-    let reference = ipopt_time("b");
-    assert!(
-        (sol.time - reference).abs() <= 5e-3 * reference,
-        "T = {}, IPOPT {reference}",
-        sol.time
-    );
+    assert_near_ipopt(&sol, "b", "default guess");
 }
 
 /// Started at IPOPT's solution, the SQP must find it a KKT point of its own
@@ -179,11 +180,6 @@ fn converges_from_initial_times_far_from_the_optimum() {
     for initial_time in [0.5, 3.0] {
         let (_, sol) = solve_with(PathConstraints::Nodes, None, Some(initial_time));
         check_nodes(&sol);
-        let reference = ipopt_time("a");
-        assert!(
-            (sol.time - reference).abs() <= 5e-3 * reference,
-            "from T₀ = {initial_time}: T = {}, IPOPT {reference}",
-            sol.time
-        );
+        assert_near_ipopt(&sol, "a", &format!("from T₀ = {initial_time}"));
     }
 }
