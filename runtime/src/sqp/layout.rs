@@ -120,6 +120,8 @@ impl Layout {
             for (k, &a) in entries.iter().enumerate() {
                 for &b in &entries[k..] {
                     let (ca, cb) = (jac[a].1, jac[b].1);
+                    // aᵢaᵢᵀ from entry pairs needs one entry per column.
+                    debug_assert!(a == b || ca != cb, "repeated Jacobian entry in row {r}");
                     p_entries.push((ca.min(cb), ca.max(cb)));
                     row_pairs.push((r, a, b));
                 }
