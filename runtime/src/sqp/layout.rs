@@ -225,6 +225,44 @@ impl Layout {
         }
     }
 
+    /// The multipliers of the QP without the active-row term, from those of
+    /// the QP with it: the term adds `ρ Σ_{i∈W} aᵢ(aᵢᵀd − bᵢ)` to the QP's
+    /// stationarity in d, so `zᵢ + ρ(aᵢᵀd − bᵢ)` (i ∈ W) satisfy the plain
+    /// one exactly. (An inequality in W that the QP left inactive has
+    /// `aᵢᵀd < bᵢ`; its multiplier stays ≥ 0.) Without this the KKT test
+    /// sees the QP's primal residual times ρ (on the youBot a plateau at
+    /// 6.9e-7 with ρ = 1e4).
+    pub fn unshift_multipliers(
+        &self,
+        jac: &[f64],
+        d: &[f64],
+        b: &[f64],
+        active: &[bool],
+        rho: f64,
+        z: &mut [f64],
+    ) {
+        if rho == 0.0 {
+            return;
+        }
+        let mut residual: Vec<f64> = (0..self.n_rows).map(|r| -b[r]).collect();
+        for (idx, &(r, c)) in self.jac.iter().enumerate() {
+            residual[self.qp_row(r)] += jac[idx] * d[c];
+        }
+        for (i, bound) in self.bound_rows.iter().enumerate() {
+            for (r, sign) in bound.rows() {
+                residual[r] += sign * d[i];
+            }
+        }
+        for r in 0..self.n_rows {
+            if active[r] {
+                z[r] += rho * residual[r];
+                if r >= self.n_rows_zero {
+                    z[r] = z[r].max(0.0);
+                }
+            }
+        }
+    }
+
     /// Number of elastic variables: `p, m ≥ 0` per equality, `t ≥ 0` per inequality.
     pub fn n_elastic(&self) -> usize {
         2 * self.n_eq + self.n_ineq
@@ -395,5 +433,104 @@ impl Layout {
         }
         let stationarity = stat.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         stationarity.max(comp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `g = x₀ + x₁x₂ − 1`, `h = x₀² + x₂ − 2`, `−1 ≤ x₀ ≤ 2`, `x₁ ≥ 0`.
+    struct Small;
+
+    impl Nlp for Small {
+        fn n_vars(&self) -> usize {
+            3
+        }
+        fn n_eq(&self) -> usize {
+            1
+        }
+        fn n_ineq(&self) -> usize {
+            1
+        }
+        fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
+            lb.copy_from_slice(&[-1.0, 0.0, f64::NEG_INFINITY]);
+            ub.copy_from_slice(&[2.0, f64::INFINITY, f64::INFINITY]);
+        }
+        fn initial_guess(&self, x: &mut [f64]) {
+            x.fill(0.0);
+        }
+        fn objective(&mut self, x: &[f64], grad: &mut [f64]) -> f64 {
+            grad.copy_from_slice(&[1.0, 0.0, 0.0]);
+            x[0]
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (0, 1), (0, 2), (1, 0), (1, 2)]
+        }
+        fn constraints(&mut self, x: &[f64], c: &mut [f64], jac: Option<&mut [f64]>) {
+            c[0] = x[0] + x[1] * x[2] - 1.0;
+            c[1] = x[0] * x[0] + x[2] - 2.0;
+            if let Some(j) = jac {
+                j.copy_from_slice(&[1.0, x[2], x[1], 2.0 * x[0], 1.0]);
+            }
+        }
+        fn elements(&self) -> Vec<Element> {
+            vec![Element {
+                vars: vec![0, 1, 2],
+                constraints: vec![0, 1],
+                objective: true,
+            }]
+        }
+    }
+
+    /// `M v` for a symmetric M given by upper-triangle entries.
+    fn symmetric_product(entries: &[(usize, usize)], values: &[f64], v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; v.len()];
+        for (&(i, j), &m) in entries.iter().zip(values) {
+            out[i] += m * v[j];
+            if i != j {
+                out[j] += m * v[i];
+            }
+        }
+        out
+    }
+
+    /// With every row in W, the QP with the active-row term and multipliers
+    /// z′ and the plain QP with the unshifted z have the same stationarity
+    /// residual at any d: `ρ Σaaᵀ d + (q − ∇φ) + Aᵀz′ = Aᵀz` (H cancels).
+    #[test]
+    fn unshifted_multipliers_keep_the_stationarity_of_the_plain_qp() {
+        let mut nlp = Small;
+        let lay = Layout::new(&nlp);
+        let x = [0.5, 0.8, -0.3];
+        let (mut grad, mut c, mut jac) = (vec![0.0; 3], vec![0.0; 2], vec![0.0; 5]);
+        nlp.objective(&x, &mut grad);
+        nlp.constraints(&x, &mut c, Some(&mut jac));
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        lay.a_and_b(&x, &c, &jac, false, &mut a, &mut b);
+        let active = vec![true; lay.n_rows];
+        let (rho, d) = (3.0, [0.1, -0.2, 0.05]);
+        let mut term = Vec::new();
+        lay.active_row_term(&jac, &active, &mut term);
+        let mut q = vec![0.0; 3];
+        lay.shifted_gradient(&grad, &jac, &b, &active, rho, &mut q);
+        let z_shifted: Vec<f64> = (0..lay.n_rows).map(|r| 10.0 + r as f64).collect();
+        let mut z = z_shifted.clone();
+        lay.unshift_multipliers(&jac, &d, &b, &active, rho, &mut z);
+
+        let a_t = |z: &[f64]| {
+            let mut out = vec![0.0; 3];
+            for (&(r, col), &v) in lay.a_entries(false).iter().zip(&a) {
+                out[col] += v * z[r];
+            }
+            out
+        };
+        let term_d = symmetric_product(&lay.p_entries, &term, &d);
+        let (with_term, plain) = (a_t(&z_shifted), a_t(&z));
+        for i in 0..3 {
+            let lhs = rho * term_d[i] + (q[i] - grad[i]) + with_term[i];
+            assert!((lhs - plain[i]).abs() < 1e-12, "{i}: {lhs} vs {}", plain[i]);
+        }
+        assert_ne!(z, z_shifted);
     }
 }

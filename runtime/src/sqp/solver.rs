@@ -219,6 +219,7 @@ pub fn solve(
         }
         let d = qp.x[..n].to_vec();
         z.copy_from_slice(&qp.z[..lay.n_rows]);
+        lay.unshift_multipliers(&point.jac, &d, &b, &active, rho, &mut z);
         lay.update_active(&z, &qp.s[..lay.n_rows], &mut next_active);
         let qp_iterations = qp.iterations;
 
