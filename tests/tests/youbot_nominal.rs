@@ -118,9 +118,10 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
-    // Measured 60 with the local-phase convexification, 107 with mirrored
-    // blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
-    assert!(sol.iterations <= 90, "{} iterations", sol.iterations);
+    // Measured 27 with the null-space convexification (δI where needed) at
+    // violation ≤ 0.1, 60 with it only at ≤ 1e-4 and without δ, 107 with
+    // mirrored blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
+    assert!(sol.iterations <= 40, "{} iterations", sol.iterations);
     assert_near_ipopt(&sol, "a", "default guess");
 }
 
@@ -173,8 +174,9 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
 /// From guesses of T far from T* the SQP still converges (to one of the
 /// local minima within 0.3 % of each other, see bench/ipopt/README.md). From
 /// 0.5 s the linearised constraints are nearly inconsistent and the QP
-/// multipliers explode; from 3 s Clarabel stops with insufficient progress.
-/// Both failed before the elastic QP took over in those cases.
+/// multipliers explode; from 3 s Clarabel stopped with insufficient
+/// progress, and later the filter line search found no acceptable step.
+/// These failed before the elastic QP and feasibility restoration.
 #[test]
 fn converges_from_initial_times_far_from_the_optimum() {
     for initial_time in [0.5, 3.0] {

@@ -17,12 +17,14 @@ pub use solver::solve;
 pub enum SqpStatus {
     /// KKT residual below the tolerance.
     Solved,
-    /// The linearised constraints became inconsistent (the problem is most
-    /// likely infeasible from here).
+    /// No step reduces the linearised constraint violation: the iterate is
+    /// a stationary point of the violation (the problem is most likely
+    /// infeasible from here).
     Infeasible,
     /// The iteration limit was reached.
     MaxIterations,
-    /// NaN/∞ in the model, a failed QP, or no step the filter accepts.
+    /// NaN/∞ in the model, a failed QP, or no step the filter accepts at a
+    /// feasible point.
     NumericalError,
 }
 
@@ -31,9 +33,9 @@ pub enum SqpStatus {
 #[serde(rename_all = "kebab-case")]
 pub enum HessianStrategy {
     /// The problem's exact element Hessians ([`Nlp::lagrangian_hessians`](crate::nlp::Nlp::lagrangian_hessians)),
-    /// eigenvalues mirrored to be ≥ `min_curvature`, or in the local phase
-    /// convexified on the active rows' null space (`convexify.rs`); falls
-    /// back to BFGS if the problem has none.
+    /// near feasibility convexified on the active rows' null space
+    /// (`convexify.rs`), else eigenvalues mirrored to be ≥ `min_curvature`;
+    /// falls back to BFGS if the problem has none.
     #[default]
     Exact,
     /// Damped BFGS per element.
@@ -56,10 +58,17 @@ pub struct SqpSettings {
     /// limited every step and took 533 iterations; with 1e-8 (and the
     /// filter, which takes the longer steps) 107.
     pub min_curvature: f64,
-    /// Below this constraint violation (∞-norm), after a full step, the exact
-    /// Hessian is convexified on the null space of the expected active rows
-    /// (the Newton step is kept; see `convexify.rs`) rather than mirrored
-    /// block by block. On the youBot: 107 → 60 iterations.
+    /// Below this constraint violation (∞-norm) the exact Hessian is
+    /// convexified on the null space of the expected active rows (the Newton
+    /// step is kept, damped by δI where the curvature there is negative; see
+    /// `convexify.rs`) rather than mirrored block by block. Iterations on
+    /// the youBot summed over T₀ ∈ {0.5, 0.7, 0.9, 1, 1.2, 1.5, 2, 3} s, with
+    /// strain / without: 359 / 427 at 0.1; 718 / 799 at 1e-4, 511 / 498 at
+    /// 0.03, 343 / 354 at 0.3 (but 2679 without strain over 19 T₀ in
+    /// 0.3…8 s, against 1388 at 0.1), 348 / 522 at 1. Far from feasibility
+    /// the convexified Newton steps are huge and the filter cuts them.
+    /// (Before δ, with convexification only at ≤ 1e-4 after a full step:
+    /// 723 / 970, one failure.)
     pub local_violation: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
@@ -85,7 +94,7 @@ impl Default for SqpSettings {
             max_iterations: 3000,
             hessian: HessianStrategy::Exact,
             min_curvature: 1e-8,
-            local_violation: 1e-4,
+            local_violation: 0.1,
             initial_hessian: 1.0,
             regularization: 1e-8,
             elastic_penalty: 100.0,

@@ -5,9 +5,13 @@
 //! `min ½ dᵀBd + ∇φᵀd` s.t. `g + J_g d = 0`, `h + J_h d ≤ 0`, `lb ≤ x + d ≤ ub`
 //! gives a step d and new multipliers (its ℓ₁-elastic form when that is
 //! inconsistent or nearly so). The step length α backtracks from 1 until the
-//! [`Filter`] accepts `x + αd`. B is the exact Hessian, each Lagrangian
-//! element's eigenvalues mirrored or, nearly feasible, convexified on the
-//! null space of the active rows ([`Convexifier`]); or damped-BFGS blocks.
+//! [`Filter`] accepts `x + αd`; if none is, a feasibility-restoration step
+//! (the elastic QP without the objective) is taken on its reduction of the
+//! violation alone, and where even that predicts none, x is a stationary
+//! point of the violation: locally infeasible. B is the exact Hessian,
+//! nearly feasible convexified on the null space of the active rows (with
+//! δI if needed, [`Convexifier`]), else each Lagrangian element's
+//! eigenvalues mirrored; or damped-BFGS blocks.
 //! The iteration stops when the KKT residual — stationarity of the
 //! Lagrangian, primal feasibility and complementarity, each in ∞-norm — is
 //! below the tolerance.
@@ -84,8 +88,6 @@ pub fn solve(
     let mut filter = Filter::new(lay.violation(&point.c).0);
     let mut convexifier = Convexifier::new(n, &lay.p_entries);
     let (mut row_term, mut h_values) = (Vec::new(), Vec::new());
-    // Step length of the last iteration (the local phase needs a full step).
-    let mut last_alpha = 0.0;
     let mut active = vec![false; lay.n_rows];
     let mut next_active = active.clone();
     let mut z = vec![0.0; lay.n_rows];
@@ -136,36 +138,31 @@ pub fn solve(
             have_exact = nlp.lagrangian_hessians(&point.x, &zc, &mut exact_blocks);
         }
         let exact = have_exact && iteration > 0;
-        // In the local phase (nearly feasible after a full step) the exact
-        // Hessian is convexified on the active rows' null space, which keeps
-        // the Newton step; else, or if that fails, each element block is
-        // mirrored.
+        // Near feasibility the exact Hessian is convexified on the active
+        // rows' null space (with δI if it has negative curvature there),
+        // which keeps the Newton step; far from it, or if that fails, each
+        // element block is mirrored.
         let mut rho = 0.0;
-        let local =
-            exact && lay.violation(&point.c).1 <= settings.local_violation && last_alpha == 1.0;
-        if local {
+        if exact && lay.violation(&point.c).1 <= settings.local_violation {
             lay.assemble(|e| &exact_blocks[e], settings.regularization, &mut h_values);
             lay.active_row_term(&point.jac, &active, &mut row_term);
             rho = convexifier
                 .convexify(&h_values, &row_term, &mut p_values)
-                .unwrap_or(0.0);
+                .map_or(0.0, |c| c.rho);
         }
-        let mirror_blocks = |exact_blocks: &mut Vec<Vec<f64>>, p_values: &mut Vec<f64>| {
-            for (e, el) in lay.elements.iter().enumerate() {
-                mirror(&mut exact_blocks[e], el.vars.len(), settings.min_curvature);
+        // P from positive definite blocks: the exact ones mirrored, or BFGS.
+        let positive_blocks = |exact_blocks: &mut Vec<Vec<f64>>, p_values: &mut Vec<f64>| {
+            if exact {
+                for (e, el) in lay.elements.iter().enumerate() {
+                    mirror(&mut exact_blocks[e], el.vars.len(), settings.min_curvature);
+                }
+                lay.assemble(|e| &exact_blocks[e], settings.regularization, p_values);
+            } else {
+                lay.assemble(|e| blocks[e].matrix(), settings.regularization, p_values);
             }
-            lay.assemble(|e| &exact_blocks[e], settings.regularization, p_values);
         };
         if rho == 0.0 {
-            if exact {
-                mirror_blocks(&mut exact_blocks, &mut p_values);
-            } else {
-                lay.assemble(
-                    |e| blocks[e].matrix(),
-                    settings.regularization,
-                    &mut p_values,
-                );
-            }
+            positive_blocks(&mut exact_blocks, &mut p_values);
         }
         lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
         let mut q = vec![0.0; n];
@@ -175,7 +172,7 @@ pub fn solve(
             // The active-row term can leave the QP too ill-conditioned for
             // Clarabel: retry with the mirrored blocks.
             rho = 0.0;
-            mirror_blocks(&mut exact_blocks, &mut p_values);
+            positive_blocks(&mut exact_blocks, &mut p_values);
             q.copy_from_slice(&point.grad);
             status = plain.solve(&p_values, &q, &a_values, &b);
         }
@@ -194,18 +191,7 @@ pub fn solve(
             // Elastic mode: min … + ν Σ(p + m + t) s.t. g + J d = p − m,
             // h + J d ≤ t.
             let n_el = lay.n_elastic();
-            let qp_el = elastic.get_or_insert_with(|| {
-                let mut p_entries = lay.p_entries.clone();
-                p_entries.extend((n..n + n_el).map(|i| (i, i)));
-                let rows = lay.n_rows - lay.n_rows_zero + n_el;
-                Qp::new(
-                    n + n_el,
-                    lay.n_rows_zero,
-                    rows,
-                    &p_entries,
-                    &lay.a_entries(true),
-                )
-            });
+            let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
             p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
             lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a_values, &mut b);
             lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
@@ -242,19 +228,13 @@ pub fn solve(
             return finish(SqpStatus::Solved, &point, &z, iteration, String::new());
         }
 
+        // In elastic mode the QP trades the linearised violation against φ:
+        // if it predicts no reduction, either ν is too small against ∇φ or x
+        // is a stationary point of the violation; restoration tells which.
         let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
-        // In elastic mode the QP minimises the linearised violation: if it
-        // predicts no reduction, x is a stationary point of the violation.
-        if elastic_step
+        let stalled = elastic_step
             && l1 > settings.feasibility_tolerance
-            && l1 - predicted <= 1e-6 * l1.max(1e-3)
-        {
-            let msg = format!(
-                "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): \
-                 the problem is locally infeasible"
-            );
-            return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
-        }
+            && l1 - predicted <= 1e-6 * l1.max(1e-3);
         // Backtracking from the full step (after one second-order correction
         // of it) until the filter accepts a trial point.
         let here = (point.phi, l1);
@@ -270,8 +250,12 @@ pub fn solve(
         let mut trial = point.x.clone();
         let mut alpha = 1.0;
         let full = evaluate(&d, 1.0, &mut trial, &mut trial_c);
-        let mut verdict = filter.accepts(here, slope, 1.0, full);
-        if verdict.is_none() && full.1 >= l1 {
+        let mut verdict = if stalled {
+            None
+        } else {
+            filter.accepts(here, slope, 1.0, full)
+        };
+        if !stalled && verdict.is_none() && full.1 >= l1 {
             // Second-order correction against the Maratos effect (the full
             // step raised the violation): re-solve the QP with the
             // linearisation shifted to hit c(x + d).
@@ -288,7 +272,7 @@ pub fn solve(
                 verdict = filter.accepts(here, slope, 1.0, values);
             }
         }
-        while verdict.is_none() {
+        while verdict.is_none() && !stalled {
             alpha *= 0.5;
             if alpha < settings.min_step {
                 break;
@@ -296,17 +280,51 @@ pub fn solve(
             let values = evaluate(&d, alpha, &mut trial, &mut trial_c);
             verdict = filter.accepts(here, slope, alpha, values);
         }
-        let accepted = verdict.is_some();
-        let grow_filter = verdict == Some(StepKind::Feasibility);
-        if grow_filter {
+        let mut accepted = verdict.is_some();
+        if verdict == Some(StepKind::Feasibility) {
             filter.augment(here);
         }
-        if !accepted && elastic_step && linf > settings.feasibility_tolerance {
-            let msg = format!(
-                "the constraint violation {linf:.3e} cannot be reduced further (iteration {iteration}): \
-                 the problem is locally infeasible"
-            );
-            return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
+        if !accepted && l1 > settings.feasibility_tolerance {
+            // Feasibility restoration: a step that only reduces the
+            // violation, accepted on that alone; the filter keeps the
+            // iterate out.
+            positive_blocks(&mut exact_blocks, &mut p_values);
+            let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
+            let restoration = match restoration_step(&lay, qp_el, &mut p_values, &point, settings) {
+                Ok(step) => step,
+                Err(status) => {
+                    let msg = format!(
+                        "the QP solver failed in feasibility restoration at iteration {iteration} ({status:?})"
+                    );
+                    return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
+                }
+            };
+            let Some(restoration) = restoration else {
+                let msg = format!(
+                    "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): \
+                     the problem is locally infeasible"
+                );
+                return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
+            };
+            alpha = 1.0;
+            while alpha >= settings.min_step {
+                let (_, theta) = evaluate(&restoration, alpha, &mut trial, &mut trial_c);
+                if theta <= (1.0 - 1e-5) * l1 {
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted && elastic_step {
+                let msg = format!(
+                    "the constraint violation {linf:.3e} cannot be reduced further (iteration {iteration}): \
+                     the problem is locally infeasible"
+                );
+                return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
+            }
+            if accepted {
+                filter.augment(here);
+            }
         }
         if !accepted {
             let msg = format!(
@@ -315,7 +333,6 @@ pub fn solve(
             return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
         }
         log(&IterationLog { alpha, ..entry });
-        last_alpha = alpha;
 
         // Move, then (quasi-Newton) update each element's block with the new multipliers.
         let next = Point::evaluate(nlp, &trial, lay.jac.len());
@@ -347,6 +364,52 @@ pub fn solve(
         settings.max_iterations,
         msg,
     )
+}
+
+/// The elastic QP: the variables d, then `(p, m, t) ≥ 0` (see [`Layout::a_entries`]).
+fn elastic_qp(lay: &Layout) -> Qp {
+    let (n, n_el) = (lay.n, lay.n_elastic());
+    let mut p_entries = lay.p_entries.clone();
+    p_entries.extend((n..n + n_el).map(|i| (i, i)));
+    Qp::new(
+        n + n_el,
+        lay.n_rows_zero,
+        lay.n_rows - lay.n_rows_zero + n_el,
+        &p_entries,
+        &lay.a_entries(true),
+    )
+}
+
+/// The feasibility-restoration step (IPOPT's remedy when the line search
+/// fails, here one QP): the elastic QP without the objective,
+/// `min ½dᵀPd + ν Σ(p + m + t)` s.t. `g + J d = p − m`, `h + J d ≤ t` and the
+/// bounds, for a positive definite P (`p_values`, blocks only; the elastic
+/// diagonal is appended). Its solution is d = 0 exactly when x is a
+/// stationary point of the linearised ℓ₁ violation, whatever P (the
+/// quadratic term has no gradient at 0): `None` then certifies local
+/// infeasibility, unlike a stalled elastic QP with the objective, whose ν
+/// may just be too small against ∇φ.
+fn restoration_step(
+    lay: &Layout,
+    qp_el: &mut Qp,
+    p_values: &mut Vec<f64>,
+    point: &Point,
+    settings: &SqpSettings,
+) -> Result<Option<Vec<f64>>, QpStatus> {
+    let (n, n_el) = (lay.n, lay.n_elastic());
+    p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a, &mut b);
+    let mut q = vec![0.0; n];
+    q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
+    let status = qp_el.solve(p_values, &q, &a, &b);
+    if status != QpStatus::Solved {
+        return Err(status);
+    }
+    let d = qp_el.x[..n].to_vec();
+    let (l1, _) = lay.violation(&point.c);
+    let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
+    Ok((l1 - predicted > 1e-6 * l1.max(1e-3)).then_some(d))
 }
 
 /// Makes a symmetric block positive definite by mirroring its eigenvalues:
