@@ -116,10 +116,14 @@ impl Qp {
             .presolve_enable(false)
             .max_iter(200)
             // Tighter than Clarabel's defaults: the SQP's KKT test (1e-6)
-            // reads the QP's multipliers, so they must be accurate well below it.
-            .tol_gap_abs(1e-11)
-            .tol_gap_rel(1e-11)
-            .tol_feas(1e-11)
+            // reads the QP's multipliers, and its feasibility test (1e-9) the
+            // steps' linearised residuals, so both must be accurate below
+            // those. (1e-10 against 1e-11: 3–6 % faster on the youBot, same
+            // iterations, T* moved by 2e-11 relative; 1e-9 saves 8 % but
+            // moves T* by 5e-10, too close to the feasibility tolerance.)
+            .tol_gap_abs(1e-10)
+            .tol_gap_rel(1e-10)
+            .tol_feas(1e-10)
             .tol_ktratio(1e-9)
             // Iterative refinement costs a fifth of the SQP's instructions on
             // the youBot (callgrind: 2.77e9 → 2.18e9 for 39 iterations) and
