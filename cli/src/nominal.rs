@@ -198,17 +198,18 @@ fn constraints_name(p: PathConstraints) -> &'static str {
     }
 }
 
-/// One line per SQP iteration on stderr.
+/// One line per SQP iteration on stderr (`r`: a feasibility-restoration step).
 fn progress(log: &IterationLog) {
     eprintln!(
-        "{:>4}  {:>12.6}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {:>8.4}  {:>4}",
+        "{:>4}  {:>12.6}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {:>8.4}  {:>4}{}",
         log.iteration,
         log.objective,
         log.kkt_residual,
         log.constraint_violation,
         log.step,
         log.alpha,
-        log.qp_iterations
+        log.qp_iterations,
+        if log.restoration { " r" } else { "" }
     );
 }
 

@@ -11,7 +11,8 @@
 //! `ρ/2 Σ_{i∈W} (aᵢᵀd − bᵢ)²`, i.e. `P = H + ρ Σ aᵢaᵢᵀ`, `q = ∇φ − ρ Σ bᵢaᵢ`,
 //!
 //! which vanishes with its gradient wherever W holds: if W is the QP's active
-//! set, the step and the multipliers are those of the exact-Hessian QP. By
+//! set, the step and the multipliers are those of the exact-Hessian QP
+//! (the multipliers after [`Layout::unshift_multipliers`](super::layout::Layout::unshift_multipliers)). By
 //! Finsler's lemma P is positive definite for ρ large enough exactly when H
 //! is positive definite on the null space of W's rows (the second-order
 //! sufficient condition at a strict minimum). The smallest such ρ of a

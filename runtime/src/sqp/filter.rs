@@ -56,12 +56,7 @@ impl Filter {
         alpha: f64,
         (phi, theta): (f64, f64),
     ) -> Option<StepKind> {
-        if !(phi.is_finite() && theta.is_finite()) || theta >= self.theta_max {
-            return None;
-        }
-        // The entries already carry the margins (see `augment`).
-        let dominated = self.entries.iter().any(|&(t, p)| theta >= t && phi >= p);
-        if dominated {
+        if !self.admits((phi, theta)) {
             return None;
         }
         let switching =
@@ -71,6 +66,15 @@ impl Filter {
         }
         let better = theta <= (1.0 - GAMMA_THETA) * theta0 || phi <= phi0 - GAMMA_PHI * theta0;
         better.then_some(StepKind::Feasibility)
+    }
+
+    /// Whether `(φ, θ)` is finite, below θ_max and not in a forbidden corner
+    /// (the entries already carry the margins, see [`Filter::augment`]).
+    pub fn admits(&self, (phi, theta): (f64, f64)) -> bool {
+        phi.is_finite()
+            && theta.is_finite()
+            && theta < self.theta_max
+            && !self.entries.iter().any(|&(t, p)| theta >= t && phi >= p)
     }
 
     /// Adds the iterate's corner after an h-type step.

@@ -6,6 +6,7 @@ mod convexify;
 mod filter;
 mod layout;
 mod qp;
+mod restoration;
 mod solver;
 
 pub use solver::solve;
@@ -58,7 +59,7 @@ pub struct SqpSettings {
     /// limited every step and took 533 iterations; with 1e-8 (and the
     /// filter, which takes the longer steps) 107.
     pub min_curvature: f64,
-    /// Below this constraint violation (∞-norm) the exact Hessian is
+    /// At or below this constraint violation (∞-norm) the exact Hessian is
     /// convexified on the null space of the expected active rows (the Newton
     /// step is kept, damped by δI where the curvature there is negative; see
     /// `convexify.rs`) rather than mirrored block by block. Iterations on
@@ -121,6 +122,9 @@ pub struct IterationLog {
     pub alpha: f64,
     /// Interior-point iterations of the QP.
     pub qp_iterations: u32,
+    /// Whether the step was a feasibility-restoration step (the filter
+    /// accepted none of the QP step); `step` and `qp_iterations` are then its own.
+    pub restoration: bool,
 }
 
 /// The outcome of [`solve`].

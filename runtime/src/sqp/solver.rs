@@ -5,10 +5,11 @@
 //! `min ½ dᵀBd + ∇φᵀd` s.t. `g + J_g d = 0`, `h + J_h d ≤ 0`, `lb ≤ x + d ≤ ub`
 //! gives a step d and new multipliers (its ℓ₁-elastic form when that is
 //! inconsistent or nearly so). The step length α backtracks from 1 until the
-//! [`Filter`] accepts `x + αd`; if none is, a feasibility-restoration step
-//! (the elastic QP without the objective) is taken on its reduction of the
-//! violation alone, and where even that predicts none, x is a stationary
-//! point of the violation: locally infeasible. B is the exact Hessian,
+//! [`Filter`] accepts `x + αd`. If it accepts none, or the elastic QP
+//! predicts no reduction of the violation, a feasibility-restoration step
+//! ([`restoration_step`]) is taken on its reduction of the violation alone;
+//! where even that predicts none, x is a stationary point of the violation:
+//! locally infeasible. B is the exact Hessian,
 //! nearly feasible convexified on the null space of the active rows (with
 //! δI if needed, [`Convexifier`]), else each Lagrangian element's
 //! eigenvalues mirrored; or damped-BFGS blocks.
@@ -21,21 +22,22 @@ use super::convexify::Convexifier;
 use super::filter::{Filter, StepKind};
 use super::layout::Layout;
 use super::qp::{Qp, QpStatus};
+use super::restoration::restoration_step;
 use super::{HessianStrategy, IterationLog, SqpResult, SqpSettings, SqpStatus};
 use crate::nlp::Nlp;
 
 /// Values of φ, ∇φ, (g, h) and their Jacobian at one point.
 #[derive(Clone)]
-struct Point {
-    x: Vec<f64>,
-    phi: f64,
-    grad: Vec<f64>,
-    c: Vec<f64>,
-    jac: Vec<f64>,
+pub(super) struct Point {
+    pub x: Vec<f64>,
+    pub phi: f64,
+    pub grad: Vec<f64>,
+    pub c: Vec<f64>,
+    pub jac: Vec<f64>,
 }
 
 impl Point {
-    fn evaluate(nlp: &mut impl Nlp, x: &[f64], n_jac: usize) -> Point {
+    pub(super) fn evaluate(nlp: &mut impl Nlp, x: &[f64], n_jac: usize) -> Point {
         let mut grad = vec![0.0; x.len()];
         let phi = nlp.objective(x, &mut grad);
         let mut c = vec![0.0; nlp.n_eq() + nlp.n_ineq()];
@@ -190,6 +192,12 @@ pub fn solve(
         } else {
             // Elastic mode: min … + ν Σ(p + m + t) s.t. g + J d = p − m,
             // h + J d ≤ t.
+            // Without the active-row term: its ρ ≫ ν would turn the exact ℓ₁
+            // penalty into a quadratic one and unbound the multipliers.
+            if rho > 0.0 {
+                rho = 0.0;
+                positive_blocks(&mut exact_blocks, &mut p_values);
+            }
             let n_el = lay.n_elastic();
             let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
             p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
@@ -222,6 +230,7 @@ pub fn solve(
             step: step_norm,
             alpha: 0.0,
             qp_iterations,
+            restoration: false,
         };
         if optimality <= settings.tolerance && linf <= settings.feasibility_tolerance {
             log(&entry);
@@ -233,7 +242,7 @@ pub fn solve(
         // is a stationary point of the violation; restoration tells which.
         let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
         let stalled = elastic_step
-            && l1 > settings.feasibility_tolerance
+            && linf > settings.feasibility_tolerance
             && l1 - predicted <= 1e-6 * l1.max(1e-3);
         // Backtracking from the full step (after one second-order correction
         // of it) until the filter accepts a trial point.
@@ -249,13 +258,14 @@ pub fn solve(
         };
         let mut trial = point.x.clone();
         let mut alpha = 1.0;
-        let full = evaluate(&d, 1.0, &mut trial, &mut trial_c);
-        let mut verdict = if stalled {
-            None
-        } else {
-            filter.accepts(here, slope, 1.0, full)
-        };
-        if !stalled && verdict.is_none() && full.1 >= l1 {
+        let mut second_order = false;
+        let mut verdict = None;
+        if !stalled {
+            let full = evaluate(&d, 1.0, &mut trial, &mut trial_c);
+            verdict = filter.accepts(here, slope, 1.0, full);
+            second_order = full.1 >= l1;
+        }
+        if verdict.is_none() && second_order {
             // Second-order correction against the Maratos effect (the full
             // step raised the violation): re-solve the QP with the
             // linearisation shifted to hit c(x + d).
@@ -284,13 +294,13 @@ pub fn solve(
         if verdict == Some(StepKind::Feasibility) {
             filter.augment(here);
         }
-        if !accepted && l1 > settings.feasibility_tolerance {
+        let mut entry = entry;
+        if !accepted && linf > settings.feasibility_tolerance {
             // Feasibility restoration: a step that only reduces the
-            // violation, accepted on that alone; the filter keeps the
-            // iterate out.
-            positive_blocks(&mut exact_blocks, &mut p_values);
+            // violation, to a point the filter (now holding this iterate)
+            // admits.
             let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
-            let restoration = match restoration_step(&lay, qp_el, &mut p_values, &point, settings) {
+            let step = match restoration_step(&lay, qp_el, &point, settings) {
                 Ok(step) => step,
                 Err(status) => {
                     let msg = format!(
@@ -299,32 +309,41 @@ pub fn solve(
                     return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
                 }
             };
-            let Some(restoration) = restoration else {
+            let Some(step) = step else {
+                // Just above the tolerance the QP's own accuracy decides.
+                let (status, what) = if linf > 1e3 * settings.feasibility_tolerance {
+                    (SqpStatus::Infeasible, "the problem is locally infeasible")
+                } else {
+                    (
+                        SqpStatus::NumericalError,
+                        "it stalls just above the feasibility tolerance",
+                    )
+                };
                 let msg = format!(
-                    "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): \
-                     the problem is locally infeasible"
+                    "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): {what}"
                 );
-                return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
+                return finish(status, &point, &z, iteration, msg);
             };
+            filter.augment(here);
             alpha = 1.0;
             while alpha >= settings.min_step {
-                let (_, theta) = evaluate(&restoration, alpha, &mut trial, &mut trial_c);
-                if theta <= (1.0 - 1e-5) * l1 {
+                let (phi, theta) = evaluate(&step.d, alpha, &mut trial, &mut trial_c);
+                if theta <= (1.0 - 1e-5) * l1 && filter.admits((phi, theta)) {
                     accepted = true;
                     break;
                 }
                 alpha *= 0.5;
             }
-            if !accepted && elastic_step {
+            if !accepted {
                 let msg = format!(
-                    "the constraint violation {linf:.3e} cannot be reduced further (iteration {iteration}): \
-                     the problem is locally infeasible"
+                    "feasibility restoration found no step that reduces the violation {linf:.3e} \
+                     (iteration {iteration})"
                 );
-                return finish(SqpStatus::Infeasible, &point, &z, iteration, msg);
+                return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
             }
-            if accepted {
-                filter.augment(here);
-            }
+            entry.step = step.d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            entry.qp_iterations = step.qp_iterations;
+            entry.restoration = true;
         }
         if !accepted {
             let msg = format!(
@@ -367,7 +386,7 @@ pub fn solve(
 }
 
 /// The elastic QP: the variables d, then `(p, m, t) ≥ 0` (see [`Layout::a_entries`]).
-fn elastic_qp(lay: &Layout) -> Qp {
+pub(super) fn elastic_qp(lay: &Layout) -> Qp {
     let (n, n_el) = (lay.n, lay.n_elastic());
     let mut p_entries = lay.p_entries.clone();
     p_entries.extend((n..n + n_el).map(|i| (i, i)));
@@ -378,38 +397,6 @@ fn elastic_qp(lay: &Layout) -> Qp {
         &p_entries,
         &lay.a_entries(true),
     )
-}
-
-/// The feasibility-restoration step (IPOPT's remedy when the line search
-/// fails, here one QP): the elastic QP without the objective,
-/// `min ½dᵀPd + ν Σ(p + m + t)` s.t. `g + J d = p − m`, `h + J d ≤ t` and the
-/// bounds, for a positive definite P (`p_values`, blocks only; the elastic
-/// diagonal is appended). Its solution is d = 0 exactly when x is a
-/// stationary point of the linearised ℓ₁ violation, whatever P (the
-/// quadratic term has no gradient at 0): `None` then certifies local
-/// infeasibility, unlike a stalled elastic QP with the objective, whose ν
-/// may just be too small against ∇φ.
-fn restoration_step(
-    lay: &Layout,
-    qp_el: &mut Qp,
-    p_values: &mut Vec<f64>,
-    point: &Point,
-    settings: &SqpSettings,
-) -> Result<Option<Vec<f64>>, QpStatus> {
-    let (n, n_el) = (lay.n, lay.n_elastic());
-    p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a, &mut b);
-    let mut q = vec![0.0; n];
-    q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
-    let status = qp_el.solve(p_values, &q, &a, &b);
-    if status != QpStatus::Solved {
-        return Err(status);
-    }
-    let d = qp_el.x[..n].to_vec();
-    let (l1, _) = lay.violation(&point.c);
-    let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
-    Ok((l1 - predicted > 1e-6 * l1.max(1e-3)).then_some(d))
 }
 
 /// Makes a symmetric block positive definite by mirroring its eigenvalues:
