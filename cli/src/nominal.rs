@@ -12,7 +12,7 @@ use std::time::Instant;
 use vitrum::Model;
 use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
 use vitrum::scenario::{Scenario, ScenarioError};
-use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
+use vitrum::sqp::{HessianStrategy, IterationLog, SqpSettings, SqpStatus};
 
 /// RK4 substeps per integrator step of the re-simulation between the nodes.
 const SUBSTEPS: usize = 10;
@@ -36,6 +36,16 @@ pub struct NominalArgs {
     /// (its `T` and `nodes.s`, `nodes.v`).
     #[arg(long)]
     guess: Option<PathBuf>,
+    /// The QPs' Hessian: `exact` (second-order adjoint of the generated
+    /// derivatives, convexified) or `bfgs` (damped BFGS per piece).
+    #[arg(long, default_value = "exact", value_parser = parse_hessian)]
+    hessian: HessianStrategy,
+}
+
+/// A [`HessianStrategy`] by its kebab-case name.
+fn parse_hessian(name: &str) -> Result<HessianStrategy, String> {
+    serde_json::from_value(Value::String(name.into()))
+        .map_err(|_| format!("`{name}` is not a Hessian strategy (exact, bfgs)"))
 }
 
 /// The part of a `nominal.json` that a warm start reads.
@@ -167,7 +177,10 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}",
         "iter", "objective", "kkt", "violation", "step", "alpha", "qp"
     );
-    let settings = SqpSettings::default();
+    let settings = SqpSettings {
+        hessian: args.hessian,
+        ..SqpSettings::default()
+    };
     let started = Instant::now();
     let solution = solve_nominal(&model, spec.clone(), guess, &settings, SUBSTEPS, |log| {
         progress(log)

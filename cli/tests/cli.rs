@@ -217,6 +217,16 @@ fn nominal_writes_json_csv_and_figures() {
 }
 
 #[test]
+fn nominal_refuses_an_unknown_hessian_strategy() {
+    let (ok, _, stderr) = vitrum(&["nominal", "--hessian", "newton"]);
+    assert!(!ok && !stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.contains("`newton` is not a Hessian strategy (exact, bfgs)"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn nominal_reports_bad_scenarios_with_their_place() {
     let dir = temp_dir("bad-scenario");
     let good = std::fs::read_to_string(concat!(
