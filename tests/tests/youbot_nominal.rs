@@ -172,7 +172,7 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
 }
 
 /// From guesses of T far from T* the SQP still converges (to one of the
-/// local minima within 0.3 % of each other, see bench/ipopt/README.md). From
+/// local minima within 0.6 % of each other, see bench/ipopt/README.md). From
 /// 0.5 s the linearised constraints are nearly inconsistent and the QP
 /// multipliers explode; from 3 s Clarabel stopped with insufficient
 /// progress, and later the filter line search found no acceptable step.

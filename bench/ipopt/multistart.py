@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""IPOPT (CasADi-generated C) on the nominal OCP from several guesses of T.
+
+The guess for T₀ is the prescribed one of ``nominal_ocp.py`` with T = T₀ and
+v = (u(T) − u(0)) / T₀, the guess Vitrum makes for the same scenario with
+``initial_time = T₀``. One JSON line per solve::
+
+    {"variant": "a", "T0": 0.5, "status": ..., "iterations": ..., "T_star": ..., "seconds": ...}
+
+Usage::
+
+    python3 bench/ipopt/multistart.py --variant a --t0 0.5 --t0 1.0 ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+import nominal_ocp as no  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--variant", action="append", choices=sorted(no.VARIANTS))
+    ap.add_argument("--t0", action="append", type=float, required=True)
+    args = ap.parse_args()
+    model = no.YoubotGlassModel(h_mode="jtimes")
+    for name in args.variant or ["a", "b"]:
+        cfg = no.VARIANTS[name]
+        ocp = no.NominalOCP(strain=cfg["strain"], tau=cfg["tau"], model=model)
+        ocp.solver, _ = no.compiled_solver(ocp, verbose=False)
+        for t0 in args.t0:
+            x0 = ocp.x0.copy()
+            x0[-1] = t0
+            for k in range(ocp.N):
+                v = slice(12 * k + 9, 12 * k + 12)
+                x0[v] = ocp.x0[v] * no.T_GUESS / t0
+            sol, stats, wall = ocp.solve(x0)
+            _, _, t_star = ocp.unpack(sol["x"])
+            print(json.dumps({"variant": name, "T0": t0, "status": stats["return_status"],
+                              "iterations": int(stats["iter_count"]), "T_star": t_star,
+                              "seconds": wall}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
