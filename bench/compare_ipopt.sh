@@ -3,8 +3,11 @@
 # on the same transcription (N = 10, 10 RK4 steps per piece), solve time only,
 # side by side in one run (the machine is shared and noisy: read the ratios).
 #
-#   bench/compare_ipopt.sh [--reps K] [--codegen]
+#   bench/compare_ipopt.sh [--reps K] [--codegen] [--initial-time T0]
 #
+# --initial-time starts both solvers from the guess with T = T0 (the
+# scenario's `initial_time`; default that of models/youbot_glass.toml, 1 s):
+# the OCP has many local minima, and from some T0 both reach the same one.
 # --codegen also times IPOPT on CasADi-generated C (the first compile takes
 # minutes and is cached in bench/ipopt/build/). Needs Python 3 with the
 # packages of bench/requirements.txt (a venv is created under
@@ -13,10 +16,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 reps=3
 codegen=""
+t0=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --reps) reps="$2"; shift 2 ;;
     --codegen) codegen="--codegen"; shift ;;
+    --initial-time) t0="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -29,11 +34,17 @@ vitrum="$CARGO_TARGET_DIR/release/vitrum"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
+scenario=models/youbot_glass.toml
+if [ -n "$t0" ]; then
+  sed "s/^initial_time = .*/initial_time = $t0/" models/youbot_glass.toml > "$out/scenario.toml"
+  scenario="$out/scenario.toml"
+fi
+
 # Vitrum: median solve_seconds of `vitrum nominal` over the repetitions.
 vitrum_median() {
   local flag="$1" times=()
   for _ in $(seq "$reps"); do
-    "$vitrum" nominal $flag --out "$out" >/dev/null 2>&1
+    "$vitrum" nominal --scenario "$scenario" $flag --out "$out" >/dev/null 2>&1
     times+=("$("$venv/bin/python" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["solve_seconds"], d["T"], d["iterations"], d["status"])' "$out/nominal.json")")
   done
   printf '%s\n' "${times[@]}" | sort -n | sed -n "$(( (reps + 1) / 2 ))p"
@@ -42,7 +53,7 @@ read -r va ta ia sa <<<"$(vitrum_median "")"
 read -r vb tb ib sb <<<"$(vitrum_median "--no-strain")"
 
 # IPOPT's C library prints its banner on stdout: keep the JSON line only.
-ipopt=$("$venv/bin/python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen --json 2>/dev/null | grep '^{' | tail -n 1)
+ipopt=$("$venv/bin/python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen ${t0:+--initial-time "$t0"} --json 2>/dev/null | grep '^{' | tail -n 1)
 "$venv/bin/python" - "$ipopt" "$va" "$ta" "$ia" "$sa" "$vb" "$tb" "$ib" "$sb" <<'PY'
 import json, sys
 ipopt = json.loads(sys.argv[1])["results"]

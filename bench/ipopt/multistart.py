@@ -1,9 +1,8 @@
 #!/usr/bin/env python3
 """IPOPT (CasADi-generated C) on the nominal OCP from several guesses of T.
 
-The guess for T₀ is the prescribed one of ``nominal_ocp.py`` with T = T₀ and
-v = (u(T) − u(0)) / T₀, the guess Vitrum makes for the same scenario with
-``initial_time = T₀``. One JSON line per solve::
+The guess for T₀ is ``NominalOCP.guess(T₀)``, the one Vitrum makes for the
+scenario with ``initial_time = T₀``. One JSON line per solve::
 
     {"variant": "a", "T0": 0.5, "status": ..., "iterations": ..., "T_star": ..., "seconds": ...}
 
@@ -36,12 +35,7 @@ def main():
         ocp = no.NominalOCP(strain=cfg["strain"], tau=cfg["tau"], model=model)
         ocp.solver, _ = no.compiled_solver(ocp, verbose=False)
         for t0 in args.t0:
-            x0 = ocp.x0.copy()
-            x0[-1] = t0
-            for k in range(ocp.N):
-                v = slice(12 * k + 9, 12 * k + 12)
-                x0[v] = ocp.x0[v] * no.T_GUESS / t0
-            sol, stats, wall = ocp.solve(x0)
+            sol, stats, wall = ocp.solve(ocp.guess(t0))
             _, _, t_star = ocp.unpack(sol["x"])
             print(json.dumps({"variant": name, "T0": t0, "status": stats["return_status"],
                               "iterations": int(stats["iter_count"]), "T_star": t_star,

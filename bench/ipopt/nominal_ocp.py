@@ -254,6 +254,16 @@ class NominalOCP:
                 V[k] = x[i:i + 3]; i += 3
         return S, V, float(x[i])
 
+    def guess(self, t0=T_GUESS):
+        """The prescribed initial guess with T = t0 and v = (u(T) − u(0)) / t0:
+        Vitrum's guess for a scenario with ``initial_time = t0``."""
+        x0 = self.x0.copy()
+        x0[-1] = t0
+        for k in range(self.N):
+            v = slice(12 * k + 9, 12 * k + 12)
+            x0[v] = self.x0[v] * T_GUESS / t0
+        return x0
+
     def solve(self, x0=None):
         x0 = self.x0 if x0 is None else x0
         t0 = time.perf_counter()

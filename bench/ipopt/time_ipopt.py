@@ -50,13 +50,13 @@ sys.path.insert(0, HERE)
 import nominal_ocp as no  # noqa: E402
 
 
-def time_solver(solver, ocp, reps):
+def time_solver(solver, ocp, reps, x0):
     walls, totals, procs, cpu_totals = [], [], [], []
     stats = None
     sol = None
     for _ in range(reps):
         t0 = time.perf_counter()
-        sol = solver(x0=ocp.x0, lbx=ocp.lbx, ubx=ocp.ubx, lbg=ocp.lbg, ubg=ocp.ubg)
+        sol = solver(x0=x0, lbx=ocp.lbx, ubx=ocp.ubx, lbg=ocp.lbg, ubg=ocp.ubg)
         walls.append(time.perf_counter() - t0)
         stats = solver.stats()
         totals.append(float(stats.get("t_wall_total", float("nan"))))
@@ -88,6 +88,8 @@ def main():
     ap.add_argument("--only-codegen", action="store_true",
                     help="time only the compiled NLP")
     ap.add_argument("--json", action="store_true", help="machine-readable output")
+    ap.add_argument("--initial-time", type=float, default=no.T_GUESS,
+                    help="guess of T (NominalOCP.guess; default the prescribed 1 s)")
     args = ap.parse_args()
     if args.reps < 1:
         ap.error("--reps must be >= 1")
@@ -105,7 +107,8 @@ def main():
                 solver = ocp.solver
             else:
                 solver, compile_seconds = no.compiled_solver(ocp, verbose=not args.json)
-            sol, stats, walls, totals, procs, cpu_totals = time_solver(solver, ocp, args.reps)
+            sol, stats, walls, totals, procs, cpu_totals = time_solver(
+                solver, ocp, args.reps, ocp.guess(args.initial_time))
             _S, _V, T = ocp.unpack(sol["x"])
             r = {
                 "variant": name,
