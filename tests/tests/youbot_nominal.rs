@@ -4,10 +4,19 @@ mod common;
 
 use common::workspace_file;
 use vitrum::Model;
-use vitrum::ocp::{Guess, NominalSolution, PathConstraints, solve_nominal};
+use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::YoubotGlass;
+
+/// The model and the OCP of the built-in scenario.
+fn case_study() -> (YoubotGlass, OcpSpec) {
+    let mut m = YoubotGlass::default();
+    let scenario =
+        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
+    let spec = scenario.resolve(&mut m).unwrap();
+    (m, spec)
+}
 
 /// Solves the built-in scenario from the default guess (with the scenario's
 /// or the given initial T), or from IPOPT's solution of `variant` if given.
@@ -16,10 +25,7 @@ fn solve_with(
     ipopt_variant: Option<&str>,
     initial_time: Option<f64>,
 ) -> (YoubotGlass, NominalSolution) {
-    let mut m = YoubotGlass::default();
-    let scenario =
-        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
-    let mut spec = scenario.resolve(&mut m).unwrap();
+    let (m, mut spec) = case_study();
     spec.path_constraints = path_constraints;
     spec.initial_time = initial_time.unwrap_or(spec.initial_time);
     let guess = ipopt_variant.map(|variant| {
@@ -184,4 +190,18 @@ fn converges_from_initial_times_far_from_the_optimum() {
         check_nodes(&sol);
         assert_near_ipopt(&sol, "a", &format!("from T₀ = {initial_time}"));
     }
+}
+
+/// With T ≤ 0.6 s, below every local minimum (T* ≈ 0.80 s), no trajectory
+/// exists: the solve must end infeasible (the restoration step finds no
+/// reduction of the violation), at the time bound, not in a numerical error.
+#[test]
+fn a_time_bound_below_the_minimum_time_is_reported_infeasible() {
+    let (m, mut spec) = case_study();
+    spec.time = (0.05, 0.6);
+    spec.initial_time = 0.5;
+    let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
+    assert_eq!(sol.status, SqpStatus::Infeasible, "{}", sol.message);
+    assert!((sol.time - 0.6).abs() < 1e-9, "T = {}", sol.time);
+    assert!(sol.max_defect > 1e-2, "defect {}", sol.max_defect);
 }
