@@ -62,14 +62,35 @@ fn ipopt_time(variant: &str) -> f64 {
     ipopt_reference()[variant]["T_star"].as_f64().unwrap()
 }
 
+/// T within `rel` (relative) of IPOPT's T* for `variant`.
+fn assert_time_near_ipopt(sol: &NominalSolution, variant: &str, rel: f64, context: &str) {
+    let reference = ipopt_time(variant);
+    assert!(
+        (sol.time - reference).abs() <= rel * reference,
+        "{context}: T = {}, IPOPT ({variant}) {reference}",
+        sol.time
+    );
+}
+
 /// T within 0.5 % of IPOPT's for `variant`: the spread of the OCP's local
 /// minima (bench/ipopt/README.md), so any of them passes.
 fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
-    let reference = ipopt_time(variant);
+    assert_time_near_ipopt(sol, variant, 5e-3, context);
+}
+
+/// At IPOPT's KKT point of `variant`: T* to 1e-8 (IPOPT relaxes its bounds
+/// by 1e-8 relative, which moves T* by 3e-9), and the between-node σx of the
+/// fine re-simulation to 1e-5 (IPOPT's script: 100 substeps per piece, ours
+/// 10 per RK4 step, i.e. the same grid).
+fn assert_at_ipopts_kkt_point(sol: &NominalSolution, variant: &str, context: &str) {
+    assert_time_near_ipopt(sol, variant, 1e-8, context);
+    let between = ipopt_reference()[variant]["between_nodes"]["max_sigma_x_continuous"]
+        .as_f64()
+        .unwrap();
     assert!(
-        (sol.time - reference).abs() <= 5e-3 * reference,
-        "{context}: T = {}, IPOPT ({variant}) {reference}",
-        sol.time
+        (sol.max_measures[0] - between).abs() <= 1e-5 * between,
+        "{context}, {variant}: max σx between nodes {}, IPOPT's re-simulation {between}",
+        sol.max_measures[0]
     );
 }
 
@@ -124,11 +145,17 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
-    // Measured 27 with the null-space convexification (δI where needed) at
+    // Measured 29 with the null-space convexification (δI where needed) at
     // violation ≤ 0.1, 60 with it only at ≤ 1e-4 and without δ, 107 with
     // mirrored blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
     assert!(sol.iterations <= 40, "{} iterations", sol.iterations);
-    assert_near_ipopt(&sol, "a", "default guess");
+    // From the same guess IPOPT reaches the same KKT point: T* to 1e-8 (its
+    // bound relaxation moves T* by 3e-9) and the same between-node σx. Which
+    // of the OCP's many minima a solver reaches depends on its whole path
+    // (bench/README.md, multi-start table), so a change anywhere in the SQP
+    // may move this solve to another, valid, minimum: then check
+    // `bench/multistart.sh` before relaxing this to `assert_near_ipopt`.
+    assert_at_ipopts_kkt_point(&sol, "a", "default guess");
 }
 
 #[test]
@@ -145,10 +172,7 @@ fn unstrained_solve_converges() {
 }
 
 /// Started at IPOPT's solution, the SQP must find it a KKT point of its own
-/// transcription and stay: same T* (IPOPT relaxes its bounds by 1e-8
-/// relative, which moves T* by 3e-9 relative), and the same between-node
-/// strain from the fine re-simulation (IPOPT's script: 100 substeps, ours 10
-/// per RK4 step, i.e. the same grid).
+/// transcription and stay there.
 #[test]
 fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
     for (variant, path_constraints) in [("a", PathConstraints::Nodes), ("b", PathConstraints::Off)]
@@ -160,20 +184,7 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
             "{variant}: {} iterations",
             sol.iterations
         );
-        let reference = ipopt_time(variant);
-        assert!(
-            (sol.time - reference).abs() <= 1e-8 * reference,
-            "{variant}: T = {}, IPOPT {reference}",
-            sol.time
-        );
-        let between = ipopt_reference()[variant]["between_nodes"]["max_sigma_x_continuous"]
-            .as_f64()
-            .unwrap();
-        assert!(
-            (sol.max_measures[0] - between).abs() <= 1e-5 * between,
-            "{variant}: max σx between nodes {} , IPOPT's re-simulation {between}",
-            sol.max_measures[0]
-        );
+        assert_at_ipopts_kkt_point(&sol, variant, "from IPOPT's solution");
     }
 }
 

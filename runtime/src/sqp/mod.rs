@@ -54,10 +54,15 @@ pub struct SqpSettings {
     pub max_iterations: usize,
     /// Hessian of the QPs.
     pub hessian: HessianStrategy,
-    /// Smallest eigenvalue of an exact Hessian block after mirroring. Tiny
-    /// on purpose: along the youBot's nearly flat valleys a floor of 1e-4
-    /// limited every step and took 533 iterations; with 1e-8 (and the
-    /// filter, which takes the longer steps) 107.
+    /// Smallest eigenvalue of an exact Hessian block after mirroring.
+    /// Mirroring now acts only far from feasibility (see `local_violation`),
+    /// where a floor keeps the steps moderate. Measured with
+    /// `bench/multistart.sh` (19 T₀ in 0.3…8 s; iterations with strain /
+    /// without; failures): 1e-8 1228 / 1310; 1e-6 1118 / 1239, 1 failure;
+    /// 1e-5 1443 / 2307; 1e-4 1020 / 1083, 1 failure; 3e-4 979 / 1093;
+    /// **1e-3 975 / 1024**; 1e-2 1189 / 1919, 4 failures. (Before the
+    /// null-space convexification, a floor of 1e-4 limited every step along
+    /// the youBot's valleys: 533 iterations, against 107 at 1e-8.)
     pub min_curvature: f64,
     /// At or below this constraint violation (∞-norm) the exact Hessian is
     /// convexified on the null space of the expected active rows (the Newton
@@ -94,7 +99,7 @@ impl Default for SqpSettings {
             feasibility_tolerance: 1e-9,
             max_iterations: 3000,
             hessian: HessianStrategy::Exact,
-            min_curvature: 1e-8,
+            min_curvature: 1e-3,
             local_violation: 0.1,
             initial_hessian: 1.0,
             regularization: 1e-8,
