@@ -174,8 +174,8 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         constraints_name(spec.path_constraints),
     );
     eprintln!(
-        "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}",
-        "iter", "objective", "kkt", "violation", "step", "alpha", "qp"
+        "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}  {:>7}",
+        "iter", "objective", "kkt", "violation", "step", "alpha", "qp", "δ"
     );
     let settings = SqpSettings {
         hessian: args.hessian,
@@ -211,10 +211,16 @@ fn constraints_name(p: PathConstraints) -> &'static str {
     }
 }
 
-/// One line per SQP iteration on stderr (`r`: a feasibility-restoration step).
+/// One line per SQP iteration on stderr (`r`: a feasibility-restoration
+/// step; δ: the Hessian's diagonal shift, `-` if none).
 fn progress(log: &IterationLog) {
+    let delta = if log.delta > 0.0 {
+        format!("{:.1e}", log.delta)
+    } else {
+        "-".into()
+    };
     eprintln!(
-        "{:>4}  {:>12.6}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {:>8.4}  {:>4}{}",
+        "{:>4}  {:>12.6}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {:>8.4}  {:>4}  {delta:>7}{}",
         log.iteration,
         log.objective,
         log.kkt_residual,

@@ -71,8 +71,8 @@ pub struct Convexifier {
 
 impl Convexifier {
     /// For `n × n` matrices given by upper-triangle entries (repeats add
-    /// up); `entries` must hold every diagonal entry.
-    pub fn new(n: usize, entries: &[(usize, usize)]) -> Self {
+    /// up); `entries[diagonal]` are `(0, 0), (1, 1), …`, where δ goes.
+    pub fn new(n: usize, entries: &[(usize, usize)], diagonal: std::ops::Range<usize>) -> Self {
         let pattern = Pattern::new(n, n, entries);
         let m = pattern.matrix();
         let structure = SymbolicSparseColMatRef::new_checked(m.n, m.n, &m.colptr, None, &m.rowval);
@@ -86,16 +86,14 @@ impl Convexifier {
         let stack = MemBuffer::new(
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
         );
-        let mut diagonal = vec![usize::MAX; n];
-        for (k, &(i, j)) in entries.iter().enumerate() {
-            if i == j {
-                diagonal[i] = k;
-            }
-        }
         assert!(
-            diagonal.iter().all(|&k| k != usize::MAX),
-            "a diagonal entry is missing"
+            diagonal.len() == n
+                && diagonal
+                    .clone()
+                    .all(|k| entries[k] == (k - diagonal.start, k - diagonal.start)),
+            "entries[diagonal] must be the diagonal"
         );
+        let diagonal: Vec<usize> = diagonal.collect();
         Convexifier {
             factor: vec![0.0; symbolic.len_val()],
             pattern,
@@ -144,13 +142,20 @@ impl Convexifier {
             }
         };
         let rho_max = 10f64.powi(*RHO_EXPONENTS.end());
-        let mut found = RHO_EXPONENTS.map(|k| 10f64.powi(k)).find_map(|rho| {
-            fill(rho, 0.0, &mut trial);
-            self.is_positive_definite(&trial).then_some(Convexified {
-                rho: (rho * RHO_MARGIN).min(rho_max),
-                delta: 0.0,
+        // A ⪰ 0, so H + ρA positive definite stays so for larger ρ: if ρ_max
+        // fails, every ρ does (and δ is needed).
+        fill(rho_max, 0.0, &mut trial);
+        let mut found = if self.is_positive_definite(&trial) {
+            RHO_EXPONENTS.map(|k| 10f64.powi(k)).find_map(|rho| {
+                fill(rho, 0.0, &mut trial);
+                self.is_positive_definite(&trial).then_some(Convexified {
+                    rho: (rho * RHO_MARGIN).min(rho_max),
+                    delta: 0.0,
+                })
             })
-        });
+        } else {
+            None
+        };
         if found.is_none() {
             let (mut delta, increase) = if self.last_delta == 0.0 {
                 (DELTA_FIRST, DELTA_INCREASE_FIRST)
@@ -192,7 +197,7 @@ mod tests {
     /// needs ρ > 1, and no δ.
     #[test]
     fn finds_rho_when_the_reduced_hessian_is_positive() {
-        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)]);
+        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)], 0..2);
         let mut p = Vec::new();
         let found = c.convexify(&[1.0, -1.0], &[0.0, 1.0], &mut p).unwrap();
         assert_eq!(found.delta, 0.0);
@@ -208,7 +213,7 @@ mod tests {
     /// 100 stops at 100; the next call starts from 100/3, which suffices.
     #[test]
     fn adds_delta_when_the_reduced_hessian_is_indefinite() {
-        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)]);
+        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)], 0..2);
         let mut p = Vec::new();
         let rho_max = 1e4;
         for expected in [100.0, 100.0 / 3.0] {
@@ -222,7 +227,7 @@ mod tests {
     /// Curvature −1e7 is beyond δ_max: no convexification, `p` untouched.
     #[test]
     fn refuses_beyond_the_largest_delta() {
-        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)]);
+        let mut c = Convexifier::new(2, &[(0, 0), (1, 1)], 0..2);
         let mut p = vec![7.0];
         assert_eq!(c.convexify(&[1.0, -1e7], &[1.0, 0.0], &mut p), None);
         assert_eq!(p, [7.0]);

@@ -11,7 +11,7 @@
 //! that raise θ a little while they lower φ; the next steps restore θ.
 
 /// Margins and exponents (IPOPT's defaults).
-const GAMMA_THETA: f64 = 1e-5;
+pub(super) const GAMMA_THETA: f64 = 1e-5;
 const GAMMA_PHI: f64 = 1e-8;
 const SWITCH_DELTA: f64 = 1.0;
 const S_THETA: f64 = 1.1;

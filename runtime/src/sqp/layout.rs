@@ -168,6 +168,18 @@ impl Layout {
         out.extend(std::iter::repeat_n(regularization, self.n));
     }
 
+    /// The P entries of the diagonal, `(i, i)` for every variable i in order
+    /// (where [`Layout::assemble`] writes the regularization).
+    pub fn diagonal_entries(&self) -> std::ops::Range<usize> {
+        self.diagonal..self.diagonal + self.n
+    }
+
+    /// Whether a step whose linearised ℓ₁ violation is `predicted` reduces
+    /// the current `l1` (by more than 1e-6 relative, with a floor of 1e-9).
+    pub fn reduces_violation(l1: f64, predicted: f64) -> bool {
+        l1 - predicted > 1e-6 * l1.max(1e-3)
+    }
+
     /// Rows expected active in the next QP: every equality, and each
     /// inequality or bound whose last QP multiplier exceeds its slack.
     pub fn update_active(&self, z: &[f64], slack: &[f64], active: &mut [bool]) {
@@ -245,7 +257,7 @@ impl Layout {
         if rho == 0.0 {
             return;
         }
-        let mut residual: Vec<f64> = (0..self.n_rows).map(|r| -b[r]).collect();
+        let mut residual: Vec<f64> = b[..self.n_rows].iter().map(|v| -v).collect();
         for (idx, &(r, c)) in self.jac.iter().enumerate() {
             residual[self.qp_row(r)] += jac[idx] * d[c];
         }
@@ -533,5 +545,17 @@ mod tests {
             assert!((lhs - plain[i]).abs() < 1e-12, "{i}: {lhs} vs {}", plain[i]);
         }
         assert_ne!(z, z_shifted);
+
+        // A row outside W keeps its multiplier; an inequality in W that the
+        // step leaves inactive (aᵀd < b by more than z′/ρ) is clamped at 0.
+        let inequality = lay.qp_row(1);
+        let mut partly = active.clone();
+        partly[0] = false;
+        let mut z = z_shifted.clone();
+        z[inequality] = 1e-3;
+        let far = [-10.0, 0.0, -10.0];
+        lay.unshift_multipliers(&jac, &far, &b, &partly, rho, &mut z);
+        assert_eq!(z[0], z_shifted[0]);
+        assert_eq!(z[inequality], 0.0);
     }
 }

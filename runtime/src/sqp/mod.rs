@@ -24,8 +24,9 @@ pub enum SqpStatus {
     Infeasible,
     /// The iteration limit was reached.
     MaxIterations,
-    /// NaN/∞ in the model, a failed QP, or no step the filter accepts at a
-    /// feasible point.
+    /// NaN/∞ in the model, a failed QP, no step the filter accepts at a
+    /// feasible point, or a restoration step that fails (or stalls just
+    /// above the feasibility tolerance).
     NumericalError,
 }
 
@@ -67,14 +68,12 @@ pub struct SqpSettings {
     /// At or below this constraint violation (∞-norm) the exact Hessian is
     /// convexified on the null space of the expected active rows (the Newton
     /// step is kept, damped by δI where the curvature there is negative; see
-    /// `convexify.rs`) rather than mirrored block by block. Iterations on
-    /// the youBot summed over T₀ ∈ {0.5, 0.7, 0.9, 1, 1.2, 1.5, 2, 3} s, with
-    /// strain / without: 359 / 427 at 0.1; 718 / 799 at 1e-4, 511 / 498 at
-    /// 0.03, 343 / 354 at 0.3 (but 2679 without strain over 19 T₀ in
-    /// 0.3…8 s, against 1388 at 0.1), 348 / 522 at 1. Far from feasibility
-    /// the convexified Newton steps are huge and the filter cuts them.
-    /// (Before δ, with convexification only at ≤ 1e-4 after a full step:
-    /// 723 / 970, one failure.)
+    /// `convexify.rs`) rather than mirrored block by block. Measured with
+    /// `bench/multistart.sh` at the other defaults (19 T₀ in 0.3…8 s;
+    /// iterations with strain / without; failures): **0.1 975 / 1024**;
+    /// 1e-4 1599 / 1803; 0.03 1044 / 1133, 1 failure; 0.3 1520 / 1508,
+    /// 4 failures; 1 1246 / 1306, 5 failures. Far from feasibility the
+    /// convexified Newton steps are huge and the filter cuts them.
     pub local_violation: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
@@ -127,6 +126,9 @@ pub struct IterationLog {
     pub alpha: f64,
     /// Interior-point iterations of the QP.
     pub qp_iterations: u32,
+    /// δ added to the diagonal of the QP Hessian by the convexification
+    /// (0: none, or mirrored blocks).
+    pub delta: f64,
     /// Whether the step was a feasibility-restoration step (the filter
     /// accepted none of the QP step); `step` and `qp_iterations` are then its own.
     pub restoration: bool,

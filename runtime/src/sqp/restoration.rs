@@ -25,7 +25,7 @@ pub(super) struct Restoration {
 }
 
 /// The restoration step at `point` on the elastic QP `qp_el`, or `None` if
-/// it predicts no reduction of the ℓ₁ violation (relative 1e-6).
+/// it predicts no reduction of the ℓ₁ violation ([`Layout::reduces_violation`]).
 pub(super) fn restoration_step(
     lay: &Layout,
     qp_el: &mut Qp,
@@ -33,13 +33,9 @@ pub(super) fn restoration_step(
     settings: &SqpSettings,
 ) -> Result<Option<Restoration>, QpStatus> {
     let (n, n_el) = (lay.n, lay.n_elastic());
-    let zero_blocks: Vec<Vec<f64>> = lay
-        .elements
-        .iter()
-        .map(|e| vec![0.0; e.vars.len() * e.vars.len()])
-        .collect();
-    let mut p = Vec::new();
-    lay.assemble(|e| &zero_blocks[e], 1.0, &mut p);
+    // P: 0 but for the identity on the diagonal of d, and the elastic diagonal.
+    let mut p = vec![0.0; lay.p_entries.len()];
+    p[lay.diagonal_entries()].fill(1.0);
     p.extend(std::iter::repeat_n(settings.regularization, n_el));
     let (mut a, mut b) = (Vec::new(), Vec::new());
     lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a, &mut b);
@@ -52,10 +48,12 @@ pub(super) fn restoration_step(
     let d = qp_el.x[..n].to_vec();
     let (l1, _) = lay.violation(&point.c);
     let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
-    Ok((l1 - predicted > 1e-6 * l1).then_some(Restoration {
-        d,
-        qp_iterations: qp_el.iterations,
-    }))
+    Ok(
+        Layout::reduces_violation(l1, predicted).then_some(Restoration {
+            d,
+            qp_iterations: qp_el.iterations,
+        }),
+    )
 }
 
 #[cfg(test)]
@@ -115,12 +113,13 @@ mod tests {
         restoration_step(&lay, &mut qp, &point, &SqpSettings::default()).expect("QP solved")
     }
 
-    /// At x = 1 the linearisation 2 + 2d reaches 0 at d = −1: the step
-    /// reduces the violation (the proximal term shortens it, ν = 100 ≫ 1).
+    /// At x = 1 the linearisation 2 + 2d reaches 0 at d = −1, which is
+    /// also the minimiser of ½d² + ν|2 + 2d| for ν = 100 (the subgradient
+    /// 2ν[−1, 1] holds −d = 1).
     #[test]
     fn steps_towards_feasibility_where_the_violation_can_decrease() {
         let step = step_at(1.0).expect("a restoration step");
-        assert!((step.d[0] + 1.0).abs() < 0.02, "d = {}", step.d[0]);
+        assert!((step.d[0] + 1.0).abs() < 1e-6, "d = {}", step.d[0]);
     }
 
     /// At x = 0 the violation is stationary: no step, i.e. infeasible.

@@ -19,7 +19,7 @@
 
 use super::bfgs::DampedBfgs;
 use super::convexify::Convexifier;
-use super::filter::{Filter, StepKind};
+use super::filter::{Filter, GAMMA_THETA, StepKind};
 use super::layout::Layout;
 use super::qp::{Qp, QpStatus};
 use super::restoration::restoration_step;
@@ -88,7 +88,7 @@ pub fn solve(
     }
     let mut point = Point::evaluate(nlp, &x0, lay.jac.len());
     let mut filter = Filter::new(lay.violation(&point.c).0);
-    let mut convexifier = Convexifier::new(n, &lay.p_entries);
+    let mut convexifier = Convexifier::new(n, &lay.p_entries, lay.diagonal_entries());
     let (mut row_term, mut h_values) = (Vec::new(), Vec::new());
     let mut active = vec![false; lay.n_rows];
     let mut next_active = active.clone();
@@ -144,13 +144,13 @@ pub fn solve(
         // rows' null space (with δI if it has negative curvature there),
         // which keeps the Newton step; far from it, or if that fails, each
         // element block is mirrored.
-        let mut rho = 0.0;
+        let (mut rho, mut delta) = (0.0, 0.0);
         if exact && lay.violation(&point.c).1 <= settings.local_violation {
             lay.assemble(|e| &exact_blocks[e], settings.regularization, &mut h_values);
             lay.active_row_term(&point.jac, &active, &mut row_term);
-            rho = convexifier
-                .convexify(&h_values, &row_term, &mut p_values)
-                .map_or(0.0, |c| c.rho);
+            if let Some(c) = convexifier.convexify(&h_values, &row_term, &mut p_values) {
+                (rho, delta) = (c.rho, c.delta);
+            }
         }
         // P from positive definite blocks: the exact ones mirrored, or BFGS.
         let positive_blocks = |exact_blocks: &mut Vec<Vec<f64>>, p_values: &mut Vec<f64>| {
@@ -173,7 +173,7 @@ pub fn solve(
         if rho > 0.0 && status != QpStatus::Solved {
             // The active-row term can leave the QP too ill-conditioned for
             // Clarabel: retry with the mirrored blocks.
-            rho = 0.0;
+            (rho, delta) = (0.0, 0.0);
             positive_blocks(&mut exact_blocks, &mut p_values);
             q.copy_from_slice(&point.grad);
             status = plain.solve(&p_values, &q, &a_values, &b);
@@ -195,7 +195,7 @@ pub fn solve(
             // Without the active-row term: its ρ ≫ ν would turn the exact ℓ₁
             // penalty into a quadratic one and unbound the multipliers.
             if rho > 0.0 {
-                rho = 0.0;
+                (rho, delta) = (0.0, 0.0);
                 positive_blocks(&mut exact_blocks, &mut p_values);
             }
             let n_el = lay.n_elastic();
@@ -230,6 +230,7 @@ pub fn solve(
             step: step_norm,
             alpha: 0.0,
             qp_iterations,
+            delta,
             restoration: false,
         };
         if optimality <= settings.tolerance && linf <= settings.feasibility_tolerance {
@@ -240,10 +241,9 @@ pub fn solve(
         // In elastic mode the QP trades the linearised violation against φ:
         // if it predicts no reduction, either ν is too small against ∇φ or x
         // is a stationary point of the violation; restoration tells which.
-        let predicted = lay.linearised_violation(&point.c, &point.jac, &d);
         let stalled = elastic_step
             && linf > settings.feasibility_tolerance
-            && l1 - predicted <= 1e-6 * l1.max(1e-3);
+            && !Layout::reduces_violation(l1, lay.linearised_violation(&point.c, &point.jac, &d));
         // Backtracking from the full step (after one second-order correction
         // of it) until the filter accepts a trial point.
         let here = (point.phi, l1);
@@ -328,7 +328,7 @@ pub fn solve(
             alpha = 1.0;
             while alpha >= settings.min_step {
                 let (phi, theta) = evaluate(&step.d, alpha, &mut trial, &mut trial_c);
-                if theta <= (1.0 - 1e-5) * l1 && filter.admits((phi, theta)) {
+                if theta <= (1.0 - GAMMA_THETA) * l1 && filter.admits((phi, theta)) {
                     accepted = true;
                     break;
                 }
