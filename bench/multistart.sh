@@ -12,8 +12,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ipopt=""
-if [ "${1:-}" = "--ipopt" ]; then ipopt=1; shift; fi
-starts=("$@")
+starts=()
+for arg in "$@"; do
+  case "$arg" in
+    --ipopt) ipopt=1 ;;
+    -*) echo "unknown option $arg" >&2; exit 2 ;;
+    *) starts+=("$arg") ;;
+  esac
+done
 [ ${#starts[@]} -gt 0 ] || starts=(0.3 0.4 0.5 0.6 0.7 0.8 0.9 1.0 1.1 1.2 1.3 1.5 1.8 2.0 2.5 3.0 4.0 5.0 8.0)
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/vitrum-target}"
 venv="$HOME/.cache/vitrum-bench-venv"
@@ -26,7 +32,9 @@ for variant in a b; do
   flag=""; [ "$variant" = b ] && flag="--no-strain"
   for t0 in "${starts[@]}"; do
     sed "s/^initial_time = .*/initial_time = $t0/" models/youbot_glass.toml > "$work/scenario.toml"
+    rm -f "$work/out/nominal.json"  # a run that writes nothing must not report the last one
     "$vitrum" nominal --scenario "$work/scenario.toml" $flag --out "$work/out" >/dev/null 2>&1 || true
+    [ -f "$work/out/nominal.json" ] || { echo "vitrum nominal wrote nothing for T0 = $t0" >&2; exit 1; }
     python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps({"variant": sys.argv[2], "T0": float(sys.argv[3]), "status": d["status"], "iterations": d["iterations"], "T_star": d["T"], "seconds": d["solve_seconds"]}))' \
       "$work/out/nominal.json" "$variant" "$t0"
   done
@@ -34,7 +42,11 @@ done > "$work/vitrum.jsonl"
 if [ -n "$ipopt" ]; then
   [ -x "$venv/bin/python" ] || { python3 -m venv "$venv" && "$venv/bin/pip" -q install -r bench/requirements.txt; }
   args=(); for t0 in "${starts[@]}"; do args+=(--t0 "$t0"); done
-  "$venv/bin/python" bench/ipopt/multistart.py "${args[@]}" 2>/dev/null | grep '^{' > "$work/ipopt.jsonl"
+  # IPOPT's C library prints its banner on stdout: keep the JSON lines.
+  if ! "$venv/bin/python" bench/ipopt/multistart.py "${args[@]}" > "$work/ipopt.out" 2> "$work/ipopt.err"; then
+    echo "bench/ipopt/multistart.py failed:" >&2; cat "$work/ipopt.err" >&2; exit 1
+  fi
+  grep '^{' "$work/ipopt.out" > "$work/ipopt.jsonl"
 else
   : > "$work/ipopt.jsonl"
 fi

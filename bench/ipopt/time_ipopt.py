@@ -31,7 +31,11 @@ script)::
 
 Usage::
 
-    python3 bench/ipopt/time_ipopt.py [--variant a --variant b] [--reps 5] [--codegen] [--json]
+    python3 bench/ipopt/time_ipopt.py [--variant a --variant b] [--reps 5] [--codegen]
+        [--initial-time T0] [--json]
+
+``--initial-time`` starts from ``NominalOCP.guess(T0)`` instead of the
+prescribed guess (T = 1 s); the JSON records it as ``initial_time``.
 """
 
 from __future__ import annotations
@@ -125,6 +129,7 @@ def main():
                 "median_t_proc_nlp_functions": statistics.median(procs),
                 "construct_seconds": ocp.build_seconds,
                 "compile_seconds": compile_seconds,
+                "initial_time": args.initial_time,
             }
             results.append(r)
             if not args.json:

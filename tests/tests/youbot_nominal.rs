@@ -72,8 +72,9 @@ fn assert_time_near_ipopt(sol: &NominalSolution, variant: &str, rel: f64, contex
     );
 }
 
-/// T within 0.5 % of IPOPT's for `variant`: the spread of the OCP's local
-/// minima (bench/ipopt/README.md), so any of them passes.
+/// T within 0.5 % of IPOPT's for `variant`: the spread of the minima the
+/// SQP reaches (at most 0.29 % above IPOPT's over 19 starts at 27b5e50,
+/// `bench/multistart.sh`; other settings reached 0.6 %, bench/README.md).
 fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
     assert_time_near_ipopt(sol, variant, 5e-3, context);
 }
