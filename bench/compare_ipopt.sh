@@ -26,8 +26,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/vitrum-target}"
-venv="$HOME/.cache/vitrum-bench-venv"
-[ -x "$venv/bin/python" ] || { python3 -m venv "$venv" && "$venv/bin/pip" -q install -r bench/requirements.txt; }
+. bench/common.sh
+python=$(bench_python)
 
 cargo build -q --release -p vitrum-cli
 vitrum="$CARGO_TARGET_DIR/release/vitrum"
@@ -36,7 +36,7 @@ trap 'rm -rf "$out"' EXIT
 
 scenario=models/youbot_glass.toml
 if [ -n "$t0" ]; then
-  sed "s/^initial_time = .*/initial_time = $t0/" models/youbot_glass.toml > "$out/scenario.toml"
+  scenario_with_initial_time "$t0" "$out/scenario.toml"
   scenario="$out/scenario.toml"
 fi
 
@@ -45,7 +45,7 @@ vitrum_median() {
   local flag="$1" times=()
   for _ in $(seq "$reps"); do
     "$vitrum" nominal --scenario "$scenario" $flag --out "$out" >/dev/null 2>&1
-    times+=("$("$venv/bin/python" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["solve_seconds"], d["T"], d["iterations"], d["status"])' "$out/nominal.json")")
+    times+=("$("$python" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["solve_seconds"], d["T"], d["iterations"], d["status"])' "$out/nominal.json")")
   done
   printf '%s\n' "${times[@]}" | sort -n | sed -n "$(( (reps + 1) / 2 ))p"
 }
@@ -53,8 +53,8 @@ read -r va ta ia sa <<<"$(vitrum_median "")"
 read -r vb tb ib sb <<<"$(vitrum_median "--no-strain")"
 
 # IPOPT's C library prints its banner on stdout: keep the JSON line only.
-ipopt=$("$venv/bin/python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen ${t0:+--initial-time "$t0"} --json 2>/dev/null | grep '^{' | tail -n 1)
-"$venv/bin/python" - "$ipopt" "$va" "$ta" "$ia" "$sa" "$vb" "$tb" "$ib" "$sb" <<'PY'
+ipopt=$("$python" bench/ipopt/time_ipopt.py --reps "$reps" $codegen ${t0:+--initial-time "$t0"} --json 2>/dev/null | grep '^{' | tail -n 1)
+"$python" - "$ipopt" "$va" "$ta" "$ia" "$sa" "$vb" "$tb" "$ib" "$sb" <<'PY'
 import json, sys
 ipopt = json.loads(sys.argv[1])["results"]
 ours = {"a": sys.argv[2:6], "b": sys.argv[6:10]}

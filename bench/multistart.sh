@@ -22,7 +22,7 @@ for arg in "$@"; do
 done
 [ ${#starts[@]} -gt 0 ] || starts=(0.3 0.4 0.5 0.6 0.7 0.8 0.9 1.0 1.1 1.2 1.3 1.5 1.8 2.0 2.5 3.0 4.0 5.0 8.0)
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/vitrum-target}"
-venv="$HOME/.cache/vitrum-bench-venv"
+. bench/common.sh
 cargo build -q --release -p vitrum-cli
 vitrum="$CARGO_TARGET_DIR/release/vitrum"
 work=$(mktemp -d)
@@ -31,7 +31,7 @@ trap 'rm -rf "$work"' EXIT
 for variant in a b; do
   flag=""; [ "$variant" = b ] && flag="--no-strain"
   for t0 in "${starts[@]}"; do
-    sed "s/^initial_time = .*/initial_time = $t0/" models/youbot_glass.toml > "$work/scenario.toml"
+    scenario_with_initial_time "$t0" "$work/scenario.toml"
     rm -f "$work/out/nominal.json"  # a run that writes nothing must not report the last one
     "$vitrum" nominal --scenario "$work/scenario.toml" $flag --out "$work/out" >/dev/null 2>&1 || true
     [ -f "$work/out/nominal.json" ] || { echo "vitrum nominal wrote nothing for T0 = $t0" >&2; exit 1; }
@@ -40,10 +40,10 @@ for variant in a b; do
   done
 done > "$work/vitrum.jsonl"
 if [ -n "$ipopt" ]; then
-  [ -x "$venv/bin/python" ] || { python3 -m venv "$venv" && "$venv/bin/pip" -q install -r bench/requirements.txt; }
+  python=$(bench_python)
   args=(); for t0 in "${starts[@]}"; do args+=(--t0 "$t0"); done
   # IPOPT's C library prints its banner on stdout: keep the JSON lines.
-  if ! "$venv/bin/python" bench/ipopt/multistart.py "${args[@]}" > "$work/ipopt.out" 2> "$work/ipopt.err"; then
+  if ! "$python" bench/ipopt/multistart.py "${args[@]}" > "$work/ipopt.out" 2> "$work/ipopt.err"; then
     echo "bench/ipopt/multistart.py failed:" >&2; cat "$work/ipopt.err" >&2; exit 1
   fi
   grep '^{' "$work/ipopt.out" > "$work/ipopt.jsonl"
