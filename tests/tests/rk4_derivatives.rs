@@ -93,25 +93,112 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
         work.swap_trace(&mut trace);
         let mut hess = vec![0.0; np * np];
         rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &trace, |_, _| None, &mut hess);
-        let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
-        for j in 0..np {
-            let h = 1e-5 * p[j].abs().max(1.0);
-            let (mut pp, mut pm) = (p.clone(), p.clone());
-            pp[j] += h;
-            pm[j] -= h;
-            let (gp, gm) = (grad(&pp, &mut work), grad(&pm, &mut work));
-            for i in 0..np {
-                let fd = (gp[i] - gm[i]) / (2.0 * h);
-                let a = hess[i * np + j];
-                assert!(
-                    (a - fd).abs() <= 1e-6 * scale,
-                    "H[{i}][{j}] = {a}, finite difference {fd} (scale {scale})"
-                );
-                assert!(
-                    (a - hess[j * np + i]).abs() <= 1e-12 * scale,
-                    "H not symmetric"
-                );
-            }
+        assert_matches_finite_differences(&hess, &p, |p| grad(p, &mut work));
+    }
+}
+
+/// The Hessian `hess` (row-major) at p against central differences of the
+/// gradient `grad`, to 1e-6 of its largest entry; and symmetric.
+fn assert_matches_finite_differences(
+    hess: &[f64],
+    p: &[f64],
+    mut grad: impl FnMut(&[f64]) -> Vec<f64>,
+) {
+    let np = p.len();
+    let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
+    for j in 0..np {
+        let h = 1e-5 * p[j].abs().max(1.0);
+        let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
+        pp[j] += h;
+        pm[j] -= h;
+        let (gp, gm) = (grad(&pp), grad(&pm));
+        for i in 0..np {
+            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            let a = hess[i * np + j];
+            assert!(
+                (a - fd).abs() <= 1e-6 * scale,
+                "H[{i}][{j}] = {a}, finite difference {fd} (scale {scale})"
+            );
+            assert!(
+                (a - hess[j * np + i]).abs() <= 1e-12 * scale,
+                "H not symmetric"
+            );
         }
+    }
+}
+
+/// With path terms `Σⱼ μᵀc(x_j)` at the inner steps (the `steps` path
+/// constraints): the second-order adjoint against central differences of
+/// `∇_p ψ = Sᵀλ + Σⱼ S_jᵀ ∂c(x_j)ᵀμ`, c the model's strain pieces.
+#[test]
+fn lagrangian_hessian_with_path_terms_matches_finite_differences() {
+    let m = M::default();
+    let rk4 = Rk4 { steps: 4, h: 0.025 };
+    let np = n_params::<M>();
+    let nc = M::CONSTRAINTS.len();
+    let nz = NS + M::NW;
+    let mut work = Rk4Work::new::<M>();
+    let mut r = rng(52);
+    let w0 = [0.0; M::NW];
+    for _ in 0..5 {
+        let p = random_p(&mut r);
+        let lambda: Vec<f64> = (0..NS).map(|_| r.random_range(-1.0..1.0)).collect();
+        let mu: Vec<f64> = (0..nc).map(|_| r.random_range(0.0..1e-4)).collect();
+        // ∂c/∂x weighted by μ: μᵀ ∂c(x) (NS).
+        let weighted_gradient = |x: &[f64]| {
+            let mut jc = vec![0.0; nc * NS];
+            m.constraint_jac(x, &w0, &mut jc);
+            (0..NS)
+                .map(|i| (0..nc).map(|k| mu[k] * jc[k * NS + i]).sum::<f64>())
+                .collect::<Vec<f64>>()
+        };
+        let grad = |p: &[f64], work: &mut Rk4Work| {
+            let mut g = vec![0.0; np];
+            let mut s_end = vec![0.0; NS * np];
+            let mut x = vec![0.0; NS];
+            rk4.piece(
+                &m,
+                &p[..NS],
+                &p[NS..NS + 3],
+                p[NS + 3],
+                &mut x,
+                Some(&mut s_end),
+                work,
+                |j, xj, sj| {
+                    if j < rk4.steps {
+                        let (gc, sj) = (weighted_gradient(xj), sj.expect("sensitivities"));
+                        for col in 0..np {
+                            g[col] += (0..NS).map(|i| gc[i] * sj[i * np + col]).sum::<f64>();
+                        }
+                    }
+                },
+            );
+            for col in 0..np {
+                g[col] += (0..NS)
+                    .map(|i| lambda[i] * s_end[i * np + col])
+                    .sum::<f64>();
+            }
+            g
+        };
+        work.record = true;
+        let mut s = vec![0.0; NS * np];
+        end(&m, &rk4, &p, Some(&mut s), &mut work);
+        work.record = false;
+        let mut trace = Trace::default();
+        work.swap_trace(&mut trace);
+        let mut hess = vec![0.0; np * np];
+        let path = |_: usize, x: &[f64]| {
+            let mut hc = vec![0.0; nc * nz * nz];
+            m.constraint_hessians(x, &w0, &mut hc);
+            let h: Vec<f64> = (0..NS * NS)
+                .map(|e| {
+                    let (i, j) = (e / NS, e % NS);
+                    (0..nc).map(|k| mu[k] * hc[k * nz * nz + i * nz + j]).sum()
+                })
+                .collect();
+            Some((weighted_gradient(x), h))
+        };
+        rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &trace, path, &mut hess);
+        assert_matches_finite_differences(&hess, &p, |p| grad(p, &mut work));
     }
 }

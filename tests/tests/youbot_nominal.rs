@@ -217,3 +217,20 @@ fn a_time_bound_below_the_minimum_time_is_reported_infeasible() {
     assert!((sol.time - 0.6).abs() < 1e-9, "T = {}", sol.time);
     assert!(sol.max_defect > 1e-2, "defect {}", sol.max_defect);
 }
+
+/// With the strain also imposed after every RK4 step (`path_constraints =
+/// "steps"`), the plate is safe between the nodes up to what the finer
+/// re-simulation grid sees: measured 30 Pa above τ (0.07 %), against 8.9 kPa
+/// (20 %) with the strain at the nodes only.
+#[test]
+fn strain_at_every_rk4_step_keeps_the_plate_safe_between_nodes() {
+    let (_, sol) = solve(PathConstraints::Steps);
+    check_nodes(&sol);
+    let tau = sol.bounds[0];
+    assert!(
+        sol.max_violation_between_nodes <= 2e-3 * tau,
+        "between-node violation {} Pa (τ = {tau})",
+        sol.max_violation_between_nodes
+    );
+    assert_near_ipopt(&sol, "a", "strain at every step");
+}
