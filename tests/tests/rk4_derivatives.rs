@@ -47,16 +47,8 @@ fn sensitivities_match_finite_differences() {
         let mut s = vec![0.0; NS * np];
         end(&m, &rk4, &p, Some(&mut s), &mut work);
         for j in 0..np {
-            let h = 1e-6 * p[j].abs().max(1.0);
-            let (mut pp, mut pm) = (p.clone(), p.clone());
-            pp[j] += h;
-            pm[j] -= h;
-            let (xp, xm) = (
-                end(&m, &rk4, &pp, None, &mut work),
-                end(&m, &rk4, &pm, None, &mut work),
-            );
-            for i in 0..NS {
-                let fd = (xp[i] - xm[i]) / (2.0 * h);
+            let column = central_difference(&p, j, 1e-6, |p| end(&m, &rk4, p, None, &mut work));
+            for (i, &fd) in column.iter().enumerate() {
                 let a = s[i * np + j];
                 assert!(
                     (a - fd).abs() <= 1e-6 * a.abs().max(1.0),
@@ -97,6 +89,24 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
     }
 }
 
+/// `∂f/∂p_j` at p by central differences with step `rel · max(|p_j|, 1)`.
+fn central_difference(
+    p: &[f64],
+    j: usize,
+    rel: f64,
+    mut f: impl FnMut(&[f64]) -> Vec<f64>,
+) -> Vec<f64> {
+    let h = rel * p[j].abs().max(1.0);
+    let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
+    pp[j] += h;
+    pm[j] -= h;
+    let (fp, fm) = (f(&pp), f(&pm));
+    fp.iter()
+        .zip(&fm)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect()
+}
+
 /// The Hessian `hess` (row-major) at p against central differences of the
 /// gradient `grad`, to 1e-6 of its largest entry; and symmetric.
 fn assert_matches_finite_differences(
@@ -107,13 +117,8 @@ fn assert_matches_finite_differences(
     let np = p.len();
     let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
     for j in 0..np {
-        let h = 1e-5 * p[j].abs().max(1.0);
-        let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
-        pp[j] += h;
-        pm[j] -= h;
-        let (gp, gm) = (grad(&pp), grad(&pm));
-        for i in 0..np {
-            let fd = (gp[i] - gm[i]) / (2.0 * h);
+        let column = central_difference(p, j, 1e-5, &mut grad);
+        for (i, &fd) in column.iter().enumerate() {
             let a = hess[i * np + j];
             assert!(
                 (a - fd).abs() <= 1e-6 * scale,
