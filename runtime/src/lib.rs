@@ -17,10 +17,11 @@ pub mod ocp;
 pub mod rk4;
 pub mod scenario;
 pub mod sqp;
+pub mod tube;
 
 pub use model::{Model, Parameters};
 pub use vitrum_macros::{include_model, model};
-pub use vitrum_scalar::{Interval, Scalar};
+pub use vitrum_scalar::{Dual, Interval, Scalar};
 
 /// What generated code names; not a public API (it may change in any release).
 #[doc(hidden)]

@@ -1,0 +1,237 @@
+//! The tube ODE (10) and its derivatives: the rate against the unscaled
+//! formula written with nalgebra, tangents and adjoints against central
+//! differences, and the weighted Hessian (with its third-order term) against
+//! differences of the adjoint — on the youBot (w on the velocity, B
+//! constant) and on a two-link arm with w on the torque (B depends on θ).
+
+mod common;
+
+use common::{central_difference, rng};
+use nalgebra::DMatrix;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use vitrum::Model;
+use vitrum::tube::ode::TubeOde;
+use vitrum::tube::packed::{pack, packed_len};
+use vitrum_models::YoubotGlass;
+
+vitrum::model! {
+    model TorqueArm {
+        coordinates q[2];
+        inputs tau[2];
+        disturbance w[2] on torque;
+        parameter g = 9.81, m1 = 1.3, m2 = 0.7, l1 = 0.5, l2 = 0.4;
+        gravity = -g * ez;
+        let S1 = rot_x(q[0]);
+        let S2 = S1 * rot_x(q[1]);
+        body elbow { mass: m1, position: l1 * (S1 * ey) }
+        body tip { mass: m2, position: l1 * (S1 * ey) + l2 * (S2 * ey) }
+    }
+}
+
+/// A random tube point (x, p), weights k̄, scales d, Q_w and Ω for model M.
+struct Case {
+    x: Vec<f64>,
+    p: Vec<f64>,
+    kbar: Vec<f64>,
+    d: Vec<f64>,
+    qw: Vec<f64>,
+    omega: Vec<f64>,
+}
+
+fn spd(r: &mut ChaCha8Rng, n: usize, floor: f64) -> DMatrix<f64> {
+    let l = DMatrix::from_fn(n, n, |_, _| r.random_range(-1.0..1.0));
+    &l * l.transpose() + DMatrix::identity(n, n) * floor
+}
+
+fn case<M: Model>(r: &mut ChaCha8Rng) -> Case {
+    let (n, nq, nw) = (M::NS, M::NQ, M::NW);
+    let mut x: Vec<f64> = (0..n).map(|_| r.random_range(-1.5..1.5)).collect();
+    let q = spd(r, n, 0.1);
+    let mut packed = vec![0.0; packed_len(n)];
+    pack(n, q.as_slice(), &mut packed);
+    x.extend(packed);
+    let mut p: Vec<f64> = (0..nq + nq * n)
+        .map(|_| r.random_range(-2.0..2.0))
+        .collect();
+    p.push(r.random_range(0.5..2.0));
+    p.push(r.random_range(0.5..2.0));
+    let nx = n + packed_len(n);
+    Case {
+        kbar: (0..nx).map(|_| r.random_range(-1.0..1.0)).collect(),
+        d: (0..n).map(|_| r.random_range(0.2..2.0)).collect(),
+        qw: spd(r, nw, 0.05).as_slice().to_vec(),
+        omega: spd(r, n, 0.0).as_slice().to_vec(),
+        x,
+        p,
+    }
+}
+
+fn ode<'m, M: Model>(m: &'m M, c: &Case) -> TubeOde<'m, M> {
+    let mut ode = TubeOde::new(m, &c.qw, &c.d);
+    ode.set_omega(&c.omega);
+    ode
+}
+
+fn rate<M: Model>(m: &M, c: &Case, x: &[f64], p: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; x.len()];
+    ode(m, c).rate(x, p, &mut out);
+    out
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
+}
+
+fn rate_is_the_unscaled_tube_ode<M: Model>(m: &M, seed: u64) {
+    let mut r = rng(seed);
+    for _ in 0..5 {
+        let c = case::<M>(&mut r);
+        let (n, nq, nw) = (M::NS, M::NQ, M::NW);
+        let (q, w0) = (&c.x[..n], vec![0.0; nw]);
+        let mut buf = vec![0.0; n * n];
+        m.jac_s(q, &w0, &mut buf);
+        let a = DMatrix::from_row_slice(n, n, &buf);
+        let mut bb = vec![0.0; n * nw];
+        m.jac_w(q, &w0, &mut bb);
+        let b = DMatrix::from_row_slice(n, nw, &bb);
+        let g = DMatrix::from_fn(n, nq, |i, j| f64::from(i == n - nq + j));
+        let dm = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&c.d));
+        let kt = DMatrix::from_row_slice(nq, n, &c.p[nq..nq + nq * n]);
+        let k = &kt * dm.clone().try_inverse().unwrap();
+        let mut full = vec![0.0; n * n];
+        vitrum::tube::packed::unpack(n, &c.x[n..], &mut full);
+        let qs = &dm * DMatrix::from_row_slice(n, n, &full) * &dm;
+        let (lam, kap) = (c.p[nq + nq * n], c.p[nq + nq * n + 1]);
+        let qw = DMatrix::from_row_slice(nw, nw, &c.qw);
+        let omega = DMatrix::from_row_slice(n, n, &c.omega);
+        let acl = &a + &g * &k;
+        let qdot = &acl * &qs
+            + &qs * acl.transpose()
+            + &qs * (lam + kap)
+            + &b * qw * b.transpose() / lam
+            + omega / kap;
+        let expected = dm.clone().try_inverse().unwrap() * qdot * dm.try_inverse().unwrap();
+        let got = rate(m, &c, &c.x, &c.p);
+        let mut fq = vec![0.0; n];
+        m.dynamics(q, &w0, &mut fq);
+        for i in 0..n {
+            let v = if i >= n - nq { c.p[i - (n - nq)] } else { 0.0 };
+            assert!(close(got[i], fq[i] + v, 1e-14), "q̇[{i}]");
+        }
+        let mut packed = vec![0.0; packed_len(n)];
+        pack(n, expected.transpose().as_slice(), &mut packed);
+        for (k, (g, e)) in got[n..].iter().zip(&packed).enumerate() {
+            assert!(close(*g, *e, 1e-11), "Q̃̇ entry {k}: {g} vs {e}");
+        }
+    }
+}
+
+/// The directions of all of (x, p): column c of (x, p)'s identity, as a
+/// function value of the combined vector.
+fn split<M: Model>(z: &[f64]) -> (&[f64], &[f64]) {
+    z.split_at(M::NS + packed_len(M::NS))
+}
+
+fn tangents_and_adjoint_match_differences<M: Model>(m: &M, seed: u64) {
+    let mut r = rng(seed);
+    for _ in 0..3 {
+        let c = case::<M>(&mut r);
+        let (nx, np) = (c.x.len(), c.p.len());
+        let nc = nx + np + 1;
+        let mut s = vec![0.0; nx * nc];
+        for i in 0..nx {
+            s[i * nc + i] = 1.0;
+        }
+        let mut tan = vec![0.0; nx * nc];
+        let mut o = ode(m, &c);
+        o.tangents(&c.x, &c.p, &s, nc, &mut tan);
+        let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
+        let f = |z: &[f64]| {
+            let (x, p) = split::<M>(z);
+            rate(m, &c, x, p)
+        };
+        for col in 0..nx + np {
+            let fd = central_difference(f, &z, col, 1e-5);
+            for i in 0..nx {
+                assert!(
+                    close(tan[i * nc + col], fd[i], 1e-6),
+                    "∂F{i}/∂z{col}: {} vs {}",
+                    tan[i * nc + col],
+                    fd[i]
+                );
+            }
+        }
+        assert!(
+            (0..nx).all(|i| tan[i * nc + nc - 1] == 0.0),
+            "a zero direction"
+        );
+        let (mut gx, mut gp) = (vec![0.0; nx], vec![0.0; np]);
+        o.adjoint(&c.x, &c.p, &c.kbar, &mut gx, &mut gp);
+        for col in 0..nx + np {
+            let jt: f64 = (0..nx).map(|i| c.kbar[i] * tan[i * nc + col]).sum();
+            let g = if col < nx { gx[col] } else { gp[col - nx] };
+            assert!(close(g, jt, 1e-12), "(Jᵀk̄)[{col}]: {g} vs {jt}");
+        }
+    }
+}
+
+fn weighted_hessian_matches_differences_of_the_adjoint<M: Model>(m: &M, seed: u64) {
+    let mut r = rng(seed);
+    for _ in 0..3 {
+        let c = case::<M>(&mut r);
+        let (nx, np) = (c.x.len(), c.p.len());
+        let nt = nx + np;
+        let mut h = vec![0.0; nt * nt];
+        ode(m, &c).weighted_hessian(&c.x, &c.p, &c.kbar, &mut h);
+        let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
+        let grad = |z: &[f64]| {
+            let (x, p) = split::<M>(z);
+            let (mut gx, mut gp) = (vec![0.0; nx], vec![0.0; np]);
+            ode(m, &c).adjoint(x, p, &c.kbar, &mut gx, &mut gp);
+            gx.extend(gp);
+            gx
+        };
+        for col in 0..nt {
+            let fd = central_difference(grad, &z, col, 1e-5);
+            for i in 0..nt {
+                assert!(
+                    close(h[i * nt + col], fd[i], 1e-6),
+                    "∇²ψ[{i}][{col}]: {} vs {}",
+                    h[i * nt + col],
+                    fd[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn youbot_rate_is_the_unscaled_tube_ode() {
+    rate_is_the_unscaled_tube_ode(&YoubotGlass::default(), 1);
+}
+
+#[test]
+fn torque_disturbance_rate_is_the_unscaled_tube_ode() {
+    rate_is_the_unscaled_tube_ode(&TorqueArm::default(), 2);
+}
+
+#[test]
+fn youbot_tangents_and_adjoint_match_differences() {
+    tangents_and_adjoint_match_differences(&YoubotGlass::default(), 3);
+}
+
+#[test]
+fn torque_disturbance_tangents_and_adjoint_match_differences() {
+    tangents_and_adjoint_match_differences(&TorqueArm::default(), 4);
+}
+
+#[test]
+fn youbot_weighted_hessian_matches_differences_of_the_adjoint() {
+    weighted_hessian_matches_differences_of_the_adjoint(&YoubotGlass::default(), 5);
+}
+
+#[test]
+fn torque_disturbance_weighted_hessian_matches_differences_of_the_adjoint() {
+    weighted_hessian_matches_differences_of_the_adjoint(&TorqueArm::default(), 6);
+}
