@@ -8,3 +8,4 @@
 
 pub mod ode;
 pub mod packed;
+pub mod tightening;

@@ -1,8 +1,9 @@
-//! The tube ODE (10) and its derivatives: the rate against the unscaled
-//! formula written with nalgebra, tangents and adjoints against central
-//! differences, and the weighted Hessian (with its third-order term) against
-//! differences of the adjoint — on the youBot (w on the velocity, B
-//! constant) and on a two-link arm with w on the torque (B depends on θ).
+//! The tube ODE (10) and the tightened path constraints, with their
+//! derivatives: the rate against the unscaled formula written with nalgebra,
+//! tangents and adjoints against central differences, weighted Hessians
+//! (with their third-order terms) against differences of the gradients — on
+//! the youBot (w on the velocity, B constant) and on a two-link arm with w
+//! on the torque (B depends on θ).
 
 mod common;
 
@@ -13,6 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use vitrum::Model;
 use vitrum::tube::ode::TubeOde;
 use vitrum::tube::packed::{pack, packed_len};
+use vitrum::tube::tightening::Tightening;
 use vitrum_models::YoubotGlass;
 
 vitrum::model! {
@@ -234,4 +236,78 @@ fn youbot_weighted_hessian_matches_differences_of_the_adjoint() {
 #[test]
 fn torque_disturbance_weighted_hessian_matches_differences_of_the_adjoint() {
     weighted_hessian_matches_differences_of_the_adjoint(&TorqueArm::default(), 6);
+}
+
+fn tightening<'m, M: Model>(m: &'m M, c: &Case) -> Tightening<'m, M> {
+    let input = vec![(-20.0, 20.0); M::NQ];
+    let mut state = vec![(-3.0, 3.0); M::NS];
+    state[M::NQ] = (f64::NEG_INFINITY, 4.0);
+    state[M::NQ + 1] = (f64::NEG_INFINITY, f64::INFINITY);
+    let scale = vec![1.0 / 45e3; M::CONSTRAINTS.len()];
+    let mut t = Tightening::new(m, &c.d, &input, &state, &scale);
+    t.set_omega(&vec![100.0; M::CONSTRAINTS.len()]);
+    t
+}
+
+fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
+    let mut r = rng(seed);
+    for _ in 0..3 {
+        let c = case::<M>(&mut r);
+        let t = tightening(m, &c);
+        let (nx, np) = (c.x.len(), c.p.len());
+        let nt = nx + np;
+        let nr = t.rows().len();
+        let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
+        let values = |z: &[f64]| {
+            let (x, p) = split::<M>(z);
+            let mut v = vec![0.0; nr];
+            t.evaluate(x, p, &mut v, None);
+            v
+        };
+        let grads = |z: &[f64]| {
+            let (x, p) = split::<M>(z);
+            let mut v = vec![0.0; nr];
+            let mut g = vec![0.0; nr * nt];
+            t.evaluate(x, p, &mut v, Some(&mut g));
+            g
+        };
+        let g = grads(&z);
+        for col in 0..nt {
+            let fd = central_difference(values, &z, col, 1e-6);
+            for row in 0..nr {
+                assert!(
+                    close(g[row * nt + col], fd[row], 1e-6),
+                    "∂{:?}/∂z{col}: {} vs {}",
+                    t.rows()[row],
+                    g[row * nt + col],
+                    fd[row]
+                );
+            }
+        }
+        let mu: Vec<f64> = (0..nr).map(|_| r.random_range(0.0..1.0)).collect();
+        let mut h = vec![0.0; nt * nt];
+        t.weighted_hessian(&c.x, &c.p, &mu, &mut h);
+        let weighted = |z: &[f64]| {
+            let g = grads(z);
+            (0..nt)
+                .map(|col| (0..nr).map(|row| mu[row] * g[row * nt + col]).sum())
+                .collect::<Vec<f64>>()
+        };
+        for col in 0..nt {
+            let fd = central_difference(weighted, &z, col, 1e-5);
+            for i in 0..nt {
+                assert!(
+                    close(h[i * nt + col], fd[i], 1e-6),
+                    "Σμ∇²g[{i}][{col}]: {} vs {}",
+                    h[i * nt + col],
+                    fd[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn youbot_tightening_derivatives_match_differences() {
+    tightening_derivatives_match_differences(&YoubotGlass::default(), 7);
 }
