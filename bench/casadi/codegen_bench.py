@@ -6,7 +6,7 @@ Generates C with ``casadi.CodeGenerator`` for
 * ``f(s, w) -> f``              f = (θ̇ + w, Γ⁻¹(h + u), 0) ∈ R⁹ (dense)
 * ``f_jac(s, w) -> (f, A)``     A = ∂f/∂s ∈ R⁹ˣ⁹ (dense, column-major)
 
-from the literal derivation of DESIGN.md §2 (``h_mode="jacobian"``:
+from the literal derivation of docs/model.md (``h_mode="jacobian"``:
 h = ∇_θ L − (∂(∇_θ̇ L)/∂θ) θ̇ with the 3×3 Jacobian formed explicitly), and the
 same two functions with that product computed as one directional derivative
 (``h_mode="jtimes"``, suffix ``_jt``: same maths, fewer operations — what a

@@ -2,7 +2,7 @@
 """Write ``reference_values.json``: the CasADi reference model at fixed states.
 
 The states are drawn (seeded, reproducible) uniformly within the bounds of
-DESIGN.md §2:
+docs/model.md:
 
     θ ∈ [−2.95, 2.95] × [−1.13, 1.57] × [−2.88, 2.88],  θ̇ ∈ [−3, 3]³,
     u ∈ [−10, 10] × [−10, 10] × [−1, 1],                w ∈ [−0.5, 0.5]³,

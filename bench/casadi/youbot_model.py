@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent CasADi reference model of the KUKA youBot arm + glass plate.
 
-This is a literal transcription of DESIGN.md §2 (the authoritative statement of
+This is a literal transcription of docs/model.md (the authoritative statement of
 the model), written without looking at the Rust implementation. It serves as a
 numeric cross-check of the Rust model compiler (see ``reference_values.py``)
 and as a performance baseline (see ``codegen_bench.py``).
@@ -29,7 +29,7 @@ State ``s = (θ, θ̇, u) ∈ R⁹``, disturbance ``w ∈ R³``.
 * ``σx = |M·S123ex|/S₁ + |F·S123ey|/A₁``, ``σy = |M·S123ey|/S₂ + |F·S123ex|/A₂``.
 
 Run ``python3 bench/casadi/youbot_model.py`` to print and assert the sanity
-values of DESIGN.md §2 and a few structural self-checks.
+values of docs/model.md and a few structural self-checks.
 """
 
 from __future__ import annotations
@@ -347,7 +347,7 @@ class YoubotGlassModel:
 
 
 def random_state(rng):
-    """One (s, w) drawn uniformly within the bounds of DESIGN.md §2."""
+    """One (s, w) drawn uniformly within the bounds of docs/model.md."""
     bounds = THETA_BOUNDS + THETA_DOT_BOUNDS + U_BOUNDS
     s = np.array([rng.uniform(lo, hi) for lo, hi in bounds])
     w = np.array([rng.uniform(lo, hi) for lo, hi in W_BOUNDS])
@@ -359,7 +359,7 @@ def random_state(rng):
 # ---------------------------------------------------------------------------
 
 def sanity_checks(model: YoubotGlassModel, verbose: bool = True):
-    """Assert DESIGN.md §2's sanity values and structural identities.
+    """Assert the sanity values of docs/model.md and structural identities.
 
     1. At θ = (0, 0, 0.5), θ̇ = 0: −h = (0, 4.699, 0) N·m, σx ≈ 31.6 kPa,
        σy ≈ 2.06 kPa (and θ̈ = 0 with u = −h).

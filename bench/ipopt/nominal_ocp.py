@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Nominal time-optimal OCP (7) of DESIGN.md §3 in CasADi + IPOPT.
+"""Nominal time-optimal OCP (7) of docs/problems.md in CasADi + IPOPT.
 
 This is the independent baseline (correctness and speed) for Vitrum's Rust SQP
 solver. The model is *not* re-implemented here: it is imported from
 ``bench/casadi/youbot_model.py`` (``YoubotGlassModel``), which was written from
-DESIGN.md §2 alone.
+docs/model.md alone.
 
 Transcription (the Rust side uses the same one)
 -----------------------------------------------
@@ -27,7 +27,7 @@ Transcription (the Rust side uses the same one)
   ``s_0 = (θ0, 0, u0)``, ``s_N = (θT, 0, uT)``, ``θ0 = (0, 0, 0.5)``,
   ``θT = (π/2, 0, π/2)``, ``u = −h(θ, 0)`` (gravity-holding torque).
   IPOPT's default ``fixed_variable_treatment = make_parameter`` removes them.
-* Bounds at every node: θ and u boxes of DESIGN.md §2, θ̇ free, ``|vᵢ| ≤ 20``.
+* Bounds at every node: θ and u boxes of docs/model.md, θ̇ free, ``|vᵢ| ≤ 20``.
 * Strain pieces at the interior nodes k = 1..N−1, scaled by 1/τ::
 
       (±Mx/S₁ ± Fy/A₁)/τ − 1 ≤ 0,   (±My/S₂ ± Fx/A₂)/τ − 1 ≤ 0
@@ -68,7 +68,7 @@ from youbot_model import EX, EY, THETA_BOUNDS, U_BOUNDS, YoubotGlassModel  # noq
 DEFAULT_OUT = os.path.join(HERE, "nominal_reference.json")
 BUILD_DIR = os.path.join(HERE, "build")
 
-# --- problem data (DESIGN.md §2, §3) ------------------------------------------
+# --- problem data (docs/model.md, docs/problems.md) ----------------------------
 N_PIECES = 10
 RK4_STEPS = 10
 T_BOUNDS = (0.05, 10.0)
@@ -495,7 +495,7 @@ def main():
     results = {n: run_variant(n, model=model, substeps=args.substeps) for n in names}
     if names == sorted(VARIANTS):
         header = {"_meta": {
-            "problem": "nominal time-optimal OCP (7), DESIGN.md §3; transcription in bench/ipopt/nominal_ocp.py",
+            "problem": "nominal time-optimal OCP (7), docs/problems.md; transcription in bench/ipopt/nominal_ocp.py",
             "N": N_PIECES, "rk4_steps_per_piece": RK4_STEPS, "T_bounds": list(T_BOUNDS),
             "k_L": K_L, "theta0": list(THETA0), "thetaT": list(THETAT),
             "casadi": ca.__version__, "solver": "ipopt, exact Hessian, tol 1e-10, acceptable_iter 0",

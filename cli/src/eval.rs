@@ -59,7 +59,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// The JSON object of DESIGN.md's `eval`: f, gamma, h, M, F, each measure by
+/// The JSON object of `vitrum eval`: f, gamma, h, M, F, each measure by
 /// name, constraints (pieces by name), jac_s.
 pub fn evaluate(view: &ModelView, s: &[f64], w: &[f64]) -> Value {
     let (ns, _, nq) = view.dims();

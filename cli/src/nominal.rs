@@ -1,6 +1,6 @@
 //! `vitrum nominal`: solve the nominal time-optimal OCP of a scenario and
 //! write `nominal.json`, the finely re-simulated trajectory as CSV and the
-//! figures (DESIGN.md §3, §6).
+//! figures (docs/problems.md).
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::view::BUILT_IN;

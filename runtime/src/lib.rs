@@ -3,7 +3,7 @@
 //!
 //! A model spec file is compiled at build time by [`include_model!`] (or
 //! written inline with [`model!`]) into a type implementing [`Model`]: the
-//! dynamics `ṡ = f(s, w) + G v` of DESIGN.md §2, their Jacobians and Hessians,
+//! dynamics `ṡ = f(s, w) + G v` of docs/model.md, their Jacobians and Hessians,
 //! payload loads and smooth constraint pieces, all generic over [`Scalar`] so
 //! that the same code evaluates on `f64` and on rigorous [`Interval`]s.
 //! [`ocp`] transcribes the nominal time-optimal problem by multiple shooting

@@ -1,7 +1,7 @@
 //! Scenario files: a problem instance in TOML, read at run time.
 //!
 //! A scenario names a built-in model, overrides some of its parameters and
-//! states the nominal time-optimal OCP (DESIGN.md §3): the boundary states,
+//! states the nominal time-optimal OCP (docs/problems.md): the boundary states,
 //! the bounds and the transcription. [`Scenario::from_toml_str`] and
 //! [`Scenario::load`] parse it (every table denies unknown keys, so a typo is
 //! an error, not a silently ignored line); [`Scenario::resolve`] applies it to
@@ -146,7 +146,7 @@ pub struct Bounds {
     pub time: Bound,
 }
 
-/// The multiple-shooting transcription (DESIGN.md §3).
+/// The multiple-shooting transcription (docs/problems.md).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Transcription {

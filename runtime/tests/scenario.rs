@@ -1,5 +1,5 @@
 //! Scenario files applied to the youBot + glass plate model: the case study
-//! resolves to the OCP of DESIGN.md §2–§3, and every validation error names
+//! resolves to the OCP of docs/problems.md, and every validation error names
 //! its field, place and cause.
 
 use vitrum::Model;
@@ -62,7 +62,7 @@ fn case_study_resolves_to_the_paper_ocp() {
     let (initial, target) = (fixed(&ocp.initial), fixed(&ocp.target));
     assert_eq!(initial[..6], [0.0, 0.0, 0.5, 0.0, 0.0, 0.0]);
     assert_eq!(target[..6], [half_pi, 0.0, half_pi, 0.0, 0.0, 0.0]);
-    // DESIGN.md §2: the gravity-holding torque at θ = (0, 0, 0.5) is (0, 4.699, 0).
+    // docs/model.md: the gravity-holding torque at θ = (0, 0, 0.5) is (0, 4.699, 0).
     let u0 = &initial[6..];
     assert!(
         u0[0].abs() < 1e-12 && (u0[1] - 4.699).abs() < 1e-3 && u0[2].abs() < 1e-9,
@@ -309,7 +309,7 @@ fn boundary_state_outside_its_bounds() {
 
 #[test]
 fn boundary_state_violating_the_strain_bound() {
-    // σx ≈ 31.6 kPa at θ(0) (DESIGN.md §2): over τ = 1 kPa.
+    // σx ≈ 31.6 kPa at θ(0) (docs/model.md): over τ = 1 kPa.
     let d = invalid(&edited("tau = 45e3", "tau = 1e3"));
     let initial: Vec<_> = d.iter().filter(|d| d.field == "initial").collect();
     assert!(!initial.is_empty(), "{d:#?}");

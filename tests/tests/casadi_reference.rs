@@ -1,5 +1,5 @@
 //! The youBot model against an independent CasADi implementation of
-//! DESIGN.md §2 (`bench/casadi/youbot_model.py`, values stored in
+//! docs/model.md (`bench/casadi/youbot_model.py`, values stored in
 //! `bench/casadi/reference_values.json`).
 
 mod common;

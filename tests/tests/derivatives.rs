@@ -12,7 +12,7 @@ const NS: usize = M::NS;
 const NW: usize = M::NW;
 const NZ: usize = NS + NW;
 const STATES: usize = 100;
-/// Relative tolerance of DESIGN's derivative tests.
+/// Relative tolerance of the derivative tests.
 const TOL: f64 = 1e-6;
 /// Step of the central differences (error ~ h² f''' ≈ 1e-10 relative here).
 const H: f64 = 1e-5;

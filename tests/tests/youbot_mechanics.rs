@@ -1,5 +1,5 @@
 //! The youBot model's mechanics: Γ symmetric positive definite, rest under
-//! the gravity-holding torque, DESIGN.md's sanity values, energy conservation.
+//! the gravity-holding torque, the sanity values of docs/model.md, energy conservation.
 
 mod common;
 
@@ -54,7 +54,7 @@ fn gravity_holding_torque_keeps_the_arm_at_rest() {
 
 #[test]
 fn design_sanity_values_at_the_start_pose() {
-    // DESIGN.md §2: θ = (0, 0, 0.5), θ̇ = 0, u = gravity-holding torque.
+    // docs/model.md: θ = (0, 0, 0.5), θ̇ = 0, u = gravity-holding torque.
     let mut s = [0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let h = eval(|m, s, w, o| m.bias(s, w, o), &s, 3);
     assert!(

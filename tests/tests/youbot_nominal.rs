@@ -144,7 +144,7 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
             "strain piece violated at a node: {pieces:?}"
         );
     }
-    // The between-node check is reported (DESIGN.md §3): here σx overshoots τ.
+    // The between-node check is reported (docs/problems.md): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
     // Measured 29 with the null-space convexification (δI where needed) at
     // violation ≤ 0.1, 60 with it only at ≤ 1e-4 and without δ, 107 with
