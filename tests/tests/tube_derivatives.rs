@@ -12,7 +12,8 @@ use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use vitrum::Model;
-use vitrum::tube::ode::TubeOde;
+use vitrum::rk4::{PieceOde, Rk4, Rk4Work, Trace};
+use vitrum::tube::ode::{TubeLayout, TubeOde};
 use vitrum::tube::packed::{pack, packed_len};
 use vitrum::tube::tightening::Tightening;
 use vitrum_models::YoubotGlass;
@@ -310,4 +311,97 @@ fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
 #[test]
 fn youbot_tightening_derivatives_match_differences() {
     tightening_derivatives_match_differences(&YoubotGlass::default(), 7);
+}
+
+/// The end of an RK4 piece of the tube ODE as a function of (x₀, p, T).
+fn tube_piece_end<M: Model>(
+    m: &M,
+    c: &Case,
+    rk4: &Rk4,
+    z: &[f64],
+    sens: Option<&mut [f64]>,
+    work: &mut Rk4Work,
+) -> Vec<f64> {
+    let (nx, np) = (c.x.len(), c.p.len());
+    let mut o = ode(m, c);
+    let mut end = vec![0.0; nx];
+    rk4.integrate(
+        &mut o,
+        &z[..nx],
+        &z[nx..nx + np],
+        z[nx + np],
+        &mut end,
+        sens,
+        work,
+        |_, _, _| {},
+    );
+    end
+}
+
+#[test]
+fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
+    let m = YoubotGlass::default();
+    let mut r = rng(8);
+    let mut c = case::<YoubotGlass>(&mut r);
+    // A tube of realistic size, near rest, with moderate gains, keeps the
+    // end state O(1) so that differences are accurate.
+    c.x[3..9].iter_mut().for_each(|v| *v *= 0.1);
+    c.x[9..].iter_mut().for_each(|v| *v *= 0.01);
+    c.d.fill(1.0);
+    let l = TubeLayout::of::<YoubotGlass>();
+    c.p[l.gain(0, 0)..l.lambda()]
+        .iter_mut()
+        .for_each(|v| *v *= 0.1);
+    let (nx, np) = (c.x.len(), c.p.len());
+    let nc = nx + np + 1;
+    let rk4 = Rk4 { steps: 3, h: 0.01 };
+    let mut work = Rk4Work::with_dims(nx, np);
+    let z: Vec<f64> = c.x.iter().chain(&c.p).copied().chain([0.8]).collect();
+    let mut sens = vec![0.0; nx * nc];
+    work.record = true;
+    tube_piece_end(&m, &c, &rk4, &z, Some(&mut sens), &mut work);
+    let mut trace = Trace::default();
+    work.swap_trace(&mut trace);
+    work.record = false;
+    let end = |z: &[f64]| tube_piece_end(&m, &c, &rk4, z, None, &mut Rk4Work::with_dims(nx, np));
+    for col in 0..nc {
+        let fd = central_difference(end, &z, col, 1e-6);
+        for i in 0..nx {
+            assert!(
+                close(sens[i * nc + col], fd[i], 1e-6),
+                "S[{i}][{col}]: {} vs {}",
+                sens[i * nc + col],
+                fd[i]
+            );
+        }
+    }
+    let lambda: Vec<f64> = (0..nx).map(|_| r.random_range(-1.0..1.0)).collect();
+    let mut h = vec![0.0; nc * nc];
+    let mut o = ode(&m, &c);
+    rk4.integrated_hessian(&mut o, &c.p, 0.8, &lambda, &trace, |_, _| None, &mut h);
+    let grad = |z: &[f64]| {
+        let mut s = vec![0.0; nx * nc];
+        tube_piece_end(
+            &m,
+            &c,
+            &rk4,
+            z,
+            Some(&mut s),
+            &mut Rk4Work::with_dims(nx, np),
+        );
+        (0..nc)
+            .map(|col| (0..nx).map(|i| lambda[i] * s[i * nc + col]).sum())
+            .collect::<Vec<f64>>()
+    };
+    for col in 0..nc {
+        let fd = central_difference(grad, &z, col, 1e-5);
+        for i in 0..nc {
+            assert!(
+                close(h[i * nc + col], fd[i], 1e-6),
+                "∇²(λᵀx_end)[{i}][{col}]: {} vs {}",
+                h[i * nc + col],
+                fd[i]
+            );
+        }
+    }
 }

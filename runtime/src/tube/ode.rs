@@ -26,6 +26,7 @@
 //! gives exactly, one evaluation per nonlinear row.
 
 use super::packed::{packed_len, packed_pairs, unpack};
+use crate::rk4::PieceOde;
 use crate::{Dual, Model};
 
 /// Layout of the tube state and piece parameters for a model.
@@ -81,6 +82,8 @@ pub struct TubeOde<'m, M: Model> {
     layout: TubeLayout,
     qw: Vec<f64>,
     d: Vec<f64>,
+    /// Ω̃ of each integrator step of the current piece (one for all if one).
+    omegas: Vec<Vec<f64>>,
     /// Ω̃ of the current integrator step.
     omega: Vec<f64>,
     at: Point,
@@ -115,6 +118,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
             layout,
             qw: qw.to_vec(),
             d: d.to_vec(),
+            omegas: Vec::new(),
             omega: vec![0.0; layout.ns * layout.ns],
             at: Point::default(),
         }
@@ -130,14 +134,26 @@ impl<'m, M: Model> TubeOde<'m, M> {
         &self.d
     }
 
-    /// Sets the nonlinearity bound Ω (NS × NS, unscaled) used from now on.
+    /// Sets the nonlinearity bound Ω (NS × NS, unscaled) of every step.
     pub fn set_omega(&mut self, omega: &[f64]) {
+        self.set_omega_steps(std::slice::from_ref(&omega.to_vec()));
+    }
+
+    /// Sets one Ω (NS × NS, unscaled) per integrator step of the pieces to
+    /// come ([`PieceOde::begin_step`] selects it).
+    pub fn set_omega_steps(&mut self, omegas: &[Vec<f64>]) {
         let n = self.layout.ns;
-        for i in 0..n {
-            for j in 0..n {
-                self.omega[i * n + j] = omega[i * n + j] / (self.d[i] * self.d[j]);
-            }
-        }
+        self.omegas = omegas
+            .iter()
+            .map(|omega| {
+                assert_eq!(omega.len(), n * n, "Ω is NS × NS");
+                (0..n * n)
+                    .map(|k| omega[k] / (self.d[k / n] * self.d[k % n]))
+                    .collect()
+            })
+            .collect();
+        self.omega.copy_from_slice(&self.omegas[0]);
+        self.at.x.clear();
     }
 
     /// Evaluates A, B, the Hessians and the derived matrices at (x, p),
@@ -196,8 +212,59 @@ impl<'m, M: Model> TubeOde<'m, M> {
         }
     }
 
+    /// The weights of ψ = k̄ᵀF: W (the symmetric weight of Q̃, from the
+    /// packed k̄ with halved off-diagonal entries), `P = W Q̃`, and per
+    /// nonlinear row i the direction `zᵢ = (Cᵢ, cᵢᴮ)` in z = (s, w) with
+    /// `Cᵢⱼ = 2 Pᵢⱼ dⱼ/dᵢ`, `cᵢⱼᴮ = (2/λ)(W B̃ Q_w)ᵢⱼ / dᵢ`, so that
+    /// `∂ψ/∂q = Aᵀk̄_q + Σᵢ (∇²fᵢ zᵢ)_s`.
+    fn weights(&self, kbar: &[f64], lam: f64) -> Weights {
+        let l = self.layout;
+        let (n, nw) = (l.ns, l.nw);
+        let at = &self.at;
+        let mut w = vec![0.0; n * n];
+        unpack(n, &kbar[n..], &mut w);
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    w[i * n + j] *= 0.5;
+                }
+            }
+        }
+        let p = matmul(&w, &at.q, n, n, n);
+        let wb = matmul(&w, &at.bs, n, n, nw);
+        let wbq = matmul(&wb, &self.qw, n, nw, nw);
+        let z = M::HESSIAN_ROWS
+            .iter()
+            .map(|&i| {
+                let mut z: Vec<f64> = (0..n)
+                    .map(|j| 2.0 * p[i * n + j] * self.d[j] / self.d[i])
+                    .collect();
+                z.extend((0..nw).map(|j| 2.0 / lam * wbq[i * nw + j] / self.d[i]));
+                z
+            })
+            .collect();
+        Weights { w, p, z }
+    }
+}
+
+impl<M: Model> PieceOde for TubeOde<'_, M> {
+    fn nx(&self) -> usize {
+        self.layout.nx()
+    }
+
+    fn np(&self) -> usize {
+        self.layout.np()
+    }
+
+    fn begin_step(&mut self, step: usize) {
+        let k = step.min(self.omegas.len().saturating_sub(1));
+        if let Some(o) = self.omegas.get(k) {
+            self.omega.copy_from_slice(o);
+        }
+    }
+
     /// `F(x, p)`: the rates of q and of Q̃ (packed).
-    pub fn rate(&mut self, x: &[f64], p: &[f64], out: &mut [f64]) {
+    fn rate(&mut self, x: &[f64], p: &[f64], out: &mut [f64]) {
         self.prepare(x, p);
         let l = self.layout;
         let n = l.ns;
@@ -222,7 +289,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
     /// holds the state directions and column `nx + r` also moves `p_r` (the
     /// sensitivity convention of a piece, columns `(x₀, p, T)`); `out` is
     /// nx × nc.
-    pub fn tangents(&mut self, x: &[f64], p: &[f64], s: &[f64], nc: usize, out: &mut [f64]) {
+    fn tangents(&mut self, x: &[f64], p: &[f64], s: &[f64], nc: usize, out: &mut [f64]) {
         self.prepare(x, p);
         let l = self.layout;
         let (n, nw, nx, np) = (l.ns, l.nw, l.nx(), l.np());
@@ -304,42 +371,8 @@ impl<'m, M: Model> TubeOde<'m, M> {
         }
     }
 
-    /// The weights of ψ = k̄ᵀF: W (the symmetric weight of Q̃, from the
-    /// packed k̄ with halved off-diagonal entries), `P = W Q̃`, and per
-    /// nonlinear row i the direction `zᵢ = (Cᵢ, cᵢᴮ)` in z = (s, w) with
-    /// `Cᵢⱼ = 2 Pᵢⱼ dⱼ/dᵢ`, `cᵢⱼᴮ = (2/λ)(W B̃ Q_w)ᵢⱼ / dᵢ`, so that
-    /// `∂ψ/∂q = Aᵀk̄_q + Σᵢ (∇²fᵢ zᵢ)_s`.
-    fn weights(&self, kbar: &[f64], lam: f64) -> Weights {
-        let l = self.layout;
-        let (n, nw) = (l.ns, l.nw);
-        let at = &self.at;
-        let mut w = vec![0.0; n * n];
-        unpack(n, &kbar[n..], &mut w);
-        for i in 0..n {
-            for j in 0..n {
-                if i != j {
-                    w[i * n + j] *= 0.5;
-                }
-            }
-        }
-        let p = matmul(&w, &at.q, n, n, n);
-        let wb = matmul(&w, &at.bs, n, n, nw);
-        let wbq = matmul(&wb, &self.qw, n, nw, nw);
-        let z = M::HESSIAN_ROWS
-            .iter()
-            .map(|&i| {
-                let mut z: Vec<f64> = (0..n)
-                    .map(|j| 2.0 * p[i * n + j] * self.d[j] / self.d[i])
-                    .collect();
-                z.extend((0..nw).map(|j| 2.0 / lam * wbq[i * nw + j] / self.d[i]));
-                z
-            })
-            .collect();
-        Weights { w, p, z }
-    }
-
     /// `(∂F/∂x)ᵀ k̄` into `gx` (nx) and `(∂F/∂p)ᵀ k̄` into `gp` (np).
-    pub fn adjoint(&mut self, x: &[f64], p: &[f64], kbar: &[f64], gx: &mut [f64], gp: &mut [f64]) {
+    fn adjoint(&mut self, x: &[f64], p: &[f64], kbar: &[f64], gx: &mut [f64], gp: &mut [f64]) {
         self.prepare(x, p);
         let l = self.layout;
         let (n, nw) = (l.ns, l.nw);
@@ -378,7 +411,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
     }
 
     /// `∇²_{(x,p)} (k̄ᵀF)` ((nx + np)², row-major) into `out`.
-    pub fn weighted_hessian(&mut self, x: &[f64], p: &[f64], kbar: &[f64], out: &mut [f64]) {
+    fn weighted_hessian(&mut self, x: &[f64], p: &[f64], kbar: &[f64], out: &mut [f64]) {
         self.prepare(x, p);
         let l = self.layout;
         let (n, nw, nx) = (l.ns, l.nw, l.nx());
