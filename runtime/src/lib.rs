@@ -17,6 +17,7 @@ pub mod ocp;
 pub mod rk4;
 pub mod scenario;
 pub mod sqp;
+pub mod tube;
 
 pub use model::{Model, Parameters};
 pub use vitrum_macros::{include_model, model};
