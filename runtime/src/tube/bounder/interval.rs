@@ -33,25 +33,54 @@ pub struct IntervalSettings {
     /// start, the interval Hessian's width (Frobenius norm of `|L|ᵀ𝐇_r|L|`,
     /// summed over the components) with that coordinate alone widened to
     /// its box interval; each bisection of a coordinate halves its
-    /// influence (the width is first order in the box's size).
+    /// influence (the width is first order in the box's size). Independently
+    /// of `splits`, a box whose bound comes out unbounded is bisected
+    /// further in the same way.
     pub splits: u32,
 }
 
-/// `bᵢ ≥ sup |rᵢ|` over the domain for every component of g.
+/// Further bisections of a box whose bound is not finite (an interval
+/// denominator that contains 0 over it), beyond `splits`.
+const REFINEMENTS: u32 = 12;
+
+/// A sub-box with the influence of its coordinates and its depth.
+struct Cell {
+    interval: Vec<Interval>,
+    influence: Vec<f64>,
+    depth: u32,
+}
+
+impl Cell {
+    /// The two halves along the coordinate of largest influence, whose
+    /// influence halves.
+    fn bisect(self) -> [Cell; 2] {
+        let j = (0..self.influence.len())
+            .max_by(|&a, &b| self.influence[a].total_cmp(&self.influence[b]))
+            .unwrap_or(0);
+        let mut influence = self.influence;
+        influence[j] *= 0.5;
+        let m = self.interval[j].mid();
+        let (mut lo, mut hi) = (self.interval.clone(), self.interval);
+        lo[j] = Interval::new(lo[j].lo(), m);
+        hi[j] = Interval::new(m, hi[j].hi());
+        [lo, hi].map(|interval| Cell {
+            interval,
+            influence: influence.clone(),
+            depth: self.depth + 1,
+        })
+    }
+}
+
+/// `bᵢ ≥ sup |rᵢ|` over the domain for every component of g (`+∞` if a
+/// sub-box stays unbounded after [`REFINEMENTS`] more bisections).
 pub(super) fn bound_rows<G: SmoothMap>(
     g: &G,
     domain: &Domain,
     settings: &IntervalSettings,
 ) -> Vec<f64> {
-    let mut worst = vec![0.0_f64; g.rows()];
-    for b in subdivide(g, domain, settings.splits) {
-        for (w, h) in worst.iter_mut().zip(interval_hessians(g, &b)) {
-            *w = w.max(product_bound(
-                &congruence(&domain.factor, &h),
-                &domain.blocks,
-            ));
-        }
-    }
+    let worst = cover(g, domain, settings.splits, |_, h| {
+        product_bound(&congruence(&domain.factor, h), &domain.blocks)
+    });
     let half_t = Interval::point(0.5) * Interval::point(domain.inflation());
     worst
         .into_iter()
@@ -59,8 +88,60 @@ pub(super) fn bound_rows<G: SmoothMap>(
         .collect()
 }
 
+/// `maxₖ bound(i, 𝐇ᵢ(Bₖ))` per component i over sub-boxes Bₖ covering the
+/// domain's bounding box: `splits` bisections of every box, then
+/// [`REFINEMENTS`] more of any box where a bound is not finite (`+∞` if it
+/// stays so; NaN counts as `+∞`).
+pub(super) fn cover<G: SmoothMap>(
+    g: &G,
+    domain: &Domain,
+    splits: u32,
+    mut bound: impl FnMut(usize, &DMatrix<Interval>) -> f64,
+) -> Vec<f64> {
+    let whole = domain.bounding_box();
+    let mut influence = None;
+    let mut influence_of = |whole: &[Interval]| {
+        influence
+            .get_or_insert_with(|| influences(g, domain, whole))
+            .clone()
+    };
+    let mut queue = vec![Cell {
+        influence: if splits > 0 {
+            influence_of(&whole)
+        } else {
+            Vec::new()
+        },
+        interval: whole.clone(),
+        depth: 0,
+    }];
+    let mut worst = vec![0.0_f64; g.rows()];
+    while let Some(mut cell) = queue.pop() {
+        if cell.depth < splits {
+            queue.extend(cell.bisect());
+            continue;
+        }
+        let bounds: Vec<f64> = interval_hessians(g, &cell.interval)
+            .iter()
+            .enumerate()
+            .map(|(i, h)| bound(i, h))
+            .map(|b| if b.is_nan() { f64::INFINITY } else { b })
+            .collect();
+        if bounds.iter().any(|b| b.is_infinite()) && cell.depth < splits + REFINEMENTS {
+            if cell.influence.is_empty() {
+                cell.influence = influence_of(&whole);
+            }
+            queue.extend(cell.bisect());
+            continue;
+        }
+        for (w, b) in worst.iter_mut().zip(bounds) {
+            *w = w.max(b);
+        }
+    }
+    worst
+}
+
 /// `∇²gᵢ` on [`Interval`] over the box `z`, one matrix per component.
-pub(super) fn interval_hessians<G: SmoothMap>(g: &G, z: &[Interval]) -> Vec<DMatrix<Interval>> {
+fn interval_hessians<G: SmoothMap>(g: &G, z: &[Interval]) -> Vec<DMatrix<Interval>> {
     let n = g.dim();
     let mut out = vec![Interval::point(0.0); g.rows() * n * n];
     g.hessians(z, &mut out);
@@ -69,36 +150,9 @@ pub(super) fn interval_hessians<G: SmoothMap>(g: &G, z: &[Interval]) -> Vec<DMat
         .collect()
 }
 
-/// The domain's bounding box, bisected `splits` times (see
-/// [`IntervalSettings::splits`]).
-fn subdivide<G: SmoothMap>(g: &G, domain: &Domain, splits: u32) -> Vec<Vec<Interval>> {
-    let whole = domain.bounding_box();
-    if splits == 0 {
-        return vec![whole];
-    }
-    let mut influence = influences(g, domain, &whole);
-    let mut boxes = vec![whole];
-    for _ in 0..splits {
-        let j = (0..influence.len())
-            .max_by(|&a, &b| influence[a].total_cmp(&influence[b]))
-            .unwrap_or(0);
-        influence[j] *= 0.5;
-        boxes = boxes
-            .into_iter()
-            .flat_map(|b| {
-                let m = b[j].mid();
-                let (mut lo, mut hi) = (b.clone(), b);
-                lo[j] = Interval::new(lo[j].lo(), m);
-                hi[j] = Interval::new(m, hi[j].hi());
-                [lo, hi]
-            })
-            .collect();
-    }
-    boxes
-}
-
 /// Per coordinate j: the width of `Lᵀ𝐇L` (Frobenius norm of the radius,
-/// summed over the components) with only `zⱼ` spread over its box interval.
+/// summed over the components) with only `zⱼ` spread over its box interval;
+/// `f64::MAX` where unbounded, so that halving still ranks it.
 fn influences<G: SmoothMap>(g: &G, domain: &Domain, whole: &[Interval]) -> Vec<f64> {
     let centre: Vec<Interval> = domain.centre.iter().map(|&c| Interval::point(c)).collect();
     (0..whole.len())
@@ -114,7 +168,8 @@ fn influences<G: SmoothMap>(g: &G, domain: &Domain, whole: &[Interval]) -> Vec<f
                         .sum::<f64>()
                         .sqrt()
                 })
-                .sum()
+                .sum::<f64>()
         })
+        .map(|x| if x.is_finite() { x } else { f64::MAX })
         .collect()
 }

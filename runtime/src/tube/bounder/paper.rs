@@ -17,7 +17,7 @@
 //! `Σ bᵢ²/bᵢ² > 1`).
 
 use super::domain::Domain;
-use super::interval::interval_hessians;
+use super::interval::cover;
 use super::map::SmoothMap;
 use super::rigorous::symmetric_eigen;
 use nalgebra::DMatrix;
@@ -27,36 +27,43 @@ use vitrum_scalar::{Interval, Scalar};
 /// of the largest are raised to it (keeping their sign).
 const REGULARISATION: f64 = 1e-6;
 
-/// The printed `bᵢ = ½ γᵢ ‖Wᵢ⁻¹Q'‖_F` for every component of g.
+/// The printed `bᵢ = ½ γᵢ ‖Wᵢ⁻¹Q'‖_F` for every component of g. γᵢ is
+/// taken over the bounding box, or over the sub-boxes the certified
+/// bounder's [`cover`] needs where the interval Hessian is unbounded over
+/// the whole box (the printed recipe would give `γ = ∞` there).
 pub(super) fn bound_rows<G: SmoothMap>(g: &G, domain: &Domain) -> Vec<f64> {
     let n = g.dim();
     let mut point = vec![0.0; g.rows() * n * n];
     g.hessians(&domain.centre, &mut point);
     let q2 = &domain.shape * &domain.shape;
-    point
+    let weights: Vec<Option<(DMatrix<f64>, f64)>> = point
         .chunks_exact(n * n)
-        .zip(interval_hessians(g, &domain.bounding_box()))
-        .map(|(h, hi)| {
-            printed_bound(&DMatrix::from_row_slice(n, n, h), &hi, &domain.shape, &q2)
-                .unwrap_or(f64::INFINITY)
-        })
+        .map(|h| weight(&DMatrix::from_row_slice(n, n, h), &domain.shape, &q2))
+        .collect();
+    let gamma = cover(g, domain, 0, |i, h| match &weights[i] {
+        Some((w, _)) => weighted_frobenius(h, w),
+        None => f64::INFINITY,
+    });
+    gamma
+        .iter()
+        .zip(&weights)
+        .map(|(gamma, w)| w.as_ref().map_or(f64::INFINITY, |(_, f)| 0.5 * gamma * f))
         .collect()
 }
 
-/// `½ γ ‖W⁻¹Q'‖_F` for one component with point Hessian h, interval
-/// Hessian 𝐇 and `q2 = Q'²`; `None` if a step is not finite.
-fn printed_bound(
+/// `W = (H⁻¹(HQ'²H)^{1/2}H⁻¹)^{1/2}` for the point Hessian h (regularised)
+/// and `‖W⁻¹Q'‖_F`, with `q2 = Q'²`; `None` if a step is not finite.
+fn weight(
     h: &DMatrix<f64>,
-    hi: &DMatrix<Interval>,
     shape: &DMatrix<f64>,
     q2: &DMatrix<f64>,
-) -> Option<f64> {
+) -> Option<(DMatrix<f64>, f64)> {
     let (h, h_inv) = regularise(h)?;
     let root = spectral(&(&h * q2 * &h), |x| x.max(0.0).sqrt())?;
     let w2 = &h_inv * root * &h_inv;
     let w = spectral(&w2, |x| x.max(0.0).sqrt())?;
     let w_inv = spectral(&w2, |x| 1.0 / x.sqrt())?;
-    Some(0.5 * weighted_frobenius(hi, &w) * (w_inv * shape).norm())
+    Some((w, (w_inv * shape).norm()))
 }
 
 /// `sup ‖𝐇W‖_F` over the interval matrix 𝐇 (point W), rounded up.
