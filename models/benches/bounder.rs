@@ -25,7 +25,7 @@ use vitrum::Model;
 use vitrum::ocp::solve_nominal;
 use vitrum::scenario::Scenario;
 use vitrum::sqp::SqpSettings;
-use vitrum::tube::bounder::{Bounder, Bounds, IntervalSettings, OptimisedSettings};
+use vitrum::tube::bounder::{Bounder, Bounds, OptimisedSettings};
 use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
@@ -62,18 +62,6 @@ fn shape(r: &mut ChaCha8Rng) -> Vec<f64> {
     .to_vec()
 }
 
-fn interval(splits: u32) -> Bounder {
-    Bounder::Interval(IntervalSettings { splits })
-}
-
-/// The optimised maximiser without margin.
-fn maximiser() -> Bounder {
-    Bounder::Optimised(OptimisedSettings {
-        margin: 1.0,
-        ..OptimisedSettings::default()
-    })
-}
-
 /// `min–max` of `a / b` over the constraint pieces.
 fn piece_range(a: &Bounds, b: &Bounds) -> String {
     let ratios: Vec<f64> = a
@@ -94,9 +82,9 @@ fn tightness(m: &M, tubes: &[(Vec<f64>, Vec<f64>)]) {
     );
     for (k, (q, Q)) in tubes.iter().enumerate() {
         let bound = |b: Bounder| b.bound(m, q, Q, &QW).expect("valid tube");
-        let found = bound(maximiser());
-        let certified = bound(interval(0));
-        let split = SPLITS.map(|s| bound(interval(s)));
+        let found = bound(Bounder::optimised(1.0));
+        let certified = bound(Bounder::interval(0));
+        let split = SPLITS.map(|s| bound(Bounder::interval(s)));
         let paper = bound(Bounder::Paper);
         for &i in <M as Model>::HESSIAN_ROWS {
             let opt = found.row_bounds[i];
@@ -137,9 +125,9 @@ fn main() {
     let (q, Q) = &tubes[tubes.len() / 2];
     let mut g = c.benchmark_group("bounder_youbot");
     let methods = [
-        ("interval", interval(0)),
-        ("interval_splits_3", interval(3)),
-        ("interval_splits_6", interval(6)),
+        ("interval", Bounder::interval(0)),
+        ("interval_splits_3", Bounder::interval(3)),
+        ("interval_splits_6", Bounder::interval(6)),
         (
             "optimised",
             Bounder::Optimised(OptimisedSettings::default()),

@@ -7,7 +7,8 @@
 //! payload loads and smooth constraint pieces, all generic over [`Scalar`] so
 //! that the same code evaluates on `f64` and on rigorous [`Interval`]s.
 //! [`ocp`] transcribes the nominal time-optimal problem by multiple shooting
-//! ([`rk4`]) and [`sqp`] solves it.
+//! ([`rk4`]) and [`sqp`] solves it. [`tube`] bounds what a tube's
+//! linearisation leaves out ([`tube::bounder`]).
 #![allow(non_snake_case)]
 
 pub mod dopri5;

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use vitrum::Model;
-use vitrum::tube::bounder::{BoundError, Bounder, Bounds, IntervalSettings, OptimisedSettings};
+use vitrum::tube::bounder::{BoundError, Bounder, Bounds, OptimisedSettings};
 use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
@@ -143,18 +143,16 @@ fn worst(bounds: &Bounds, rem: &Remainders) -> (f64, f64) {
     (dynamics, constraints)
 }
 
+/// The optimised bounder without margin: the largest remainder it finds.
 fn maximiser() -> Bounder {
-    Bounder::Optimised(OptimisedSettings {
-        margin: 1.0,
-        ..OptimisedSettings::default()
-    })
+    Bounder::optimised(1.0)
 }
 
 #[test]
 fn certified_and_optimised_bounds_contain_every_sampled_remainder() {
     let m = M::default();
     let mut r = rng(0x7BE5);
-    let certified = Bounder::Interval(IntervalSettings::default());
+    let certified = Bounder::interval(0);
     let optimised = Bounder::Optimised(OptimisedSettings::default());
     let (mut paper_samples, mut paper_found, mut tubes) = (0, 0, 0);
     for t in 0..100 {
@@ -221,7 +219,7 @@ fn certified_and_optimised_bounds_contain_every_sampled_remainder() {
 fn subdivision_keeps_the_bound_valid() {
     let m = M::default();
     let mut r = rng(0x5B11);
-    let split = Bounder::Interval(IntervalSettings { splits: 3 });
+    let split = Bounder::interval(3);
     for t in 0..5 {
         let (q, Q) = tube(&mut r);
         let rem = remainders(&m, &q, &Q, 2000, &mut r);

@@ -138,6 +138,20 @@ pub enum BoundError {
 }
 
 impl Bounder {
+    /// The certified bounder with `splits` bisections of the box.
+    pub fn interval(splits: u32) -> Self {
+        Bounder::Interval(IntervalSettings { splits })
+    }
+
+    /// The optimised bounder with the default search and `margin` (1 gives
+    /// the largest remainder the search finds).
+    pub fn optimised(margin: f64) -> Self {
+        Bounder::Optimised(OptimisedSettings {
+            margin,
+            ..OptimisedSettings::default()
+        })
+    }
+
     /// Whether the bound is proven for the exact functions.
     pub fn is_certified(&self) -> bool {
         matches!(self, Bounder::Interval(_))

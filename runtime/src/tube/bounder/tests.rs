@@ -114,16 +114,9 @@ impl SmoothMap for ProductCos {
     }
 }
 
-fn interval(splits: u32) -> Bounder {
-    Bounder::Interval(IntervalSettings { splits })
-}
-
 /// The optimised bounder without margin: the largest remainder it finds.
 fn maximiser() -> Bounder {
-    Bounder::Optimised(OptimisedSettings {
-        margin: 1.0,
-        ..OptimisedSettings::default()
-    })
+    Bounder::optimised(1.0)
 }
 
 /// `max |rᵢ|` over `samples` random points of the domain (a third of them
@@ -175,7 +168,9 @@ fn quadratic_bounds_equal_the_closed_form() {
             let eig = symmetric_eigen(&(l.transpose() * &h * &l)).unwrap();
             let exact = 0.5 * eig.eigenvalues.amax();
             let map = Quadratic { h, a };
-            let certified = interval(0).bound_map(&map, &centre, &[&p]).unwrap()[0];
+            let certified = Bounder::interval(0)
+                .bound_map(&map, &centre, &[&p])
+                .unwrap()[0];
             assert!(
                 certified >= exact && certified <= exact * (1.0 + 1e-12),
                 "n = {n}: interval {certified} against {exact}"
@@ -199,7 +194,7 @@ fn bilinear_over_a_product_reaches_the_corners() {
     };
     let (a, b) = (0.3_f64, 2.0_f64);
     let shapes: [&[f64]; 2] = [&[a * a], &[b * b]];
-    for bounder in [interval(0), interval(3), maximiser()] {
+    for bounder in [Bounder::interval(0), Bounder::interval(3), maximiser()] {
         let bound = bounder.bound_map(&map, &[0.5, -1.0], &shapes).unwrap()[0];
         assert!(
             bound >= a * b * (1.0 - 1e-9) && bound <= a * b * (1.0 + 1e-9),
@@ -216,7 +211,9 @@ fn sine_and_cosine_bounds_are_the_interval_hessian_over_the_box() {
         let centre = [uniform(&mut r, -3.0, 3.0), uniform(&mut r, -3.0, 3.0)];
         let p = random_spd(&mut r, 2);
         let domain = Domain::new(("centre", centre.to_vec()), &[("shape", &p)]).unwrap();
-        let certified = interval(0).bound_map(&Trig, &centre, &[&p]).unwrap();
+        let certified = Bounder::interval(0)
+            .bound_map(&Trig, &centre, &[&p])
+            .unwrap();
         let found = maximiser().bound_map(&Trig, &centre, &[&p]).unwrap();
         let sampled = sampled_sup(&Trig, &domain, 20_000, &mut r);
         // sin: ∇² = diag(−sin z₀, 0), so the bound is ½ P₀₀ max |sin| over
@@ -266,7 +263,7 @@ fn product_with_cosine_is_enclosed_and_found() {
         let sampled = sampled_sup(&ProductCos, &domain, 30_000, &mut r)[0];
         let found = maximiser().bound_map(&ProductCos, &centre, &[&p]).unwrap()[0];
         for splits in [0, 4] {
-            let certified = interval(splits)
+            let certified = Bounder::interval(splits)
                 .bound_map(&ProductCos, &centre, &[&p])
                 .unwrap()[0];
             assert!(
@@ -288,7 +285,7 @@ fn omega_contains_the_box_with_least_trace() {
         let mut b: Vec<f64> = (0..m).map(|_| uniform(&mut r, 0.0, 3.0)).collect();
         b.push(0.0);
         let n = b.len();
-        let omega = interval(0).omega(&b);
+        let omega = Bounder::interval(0).omega(&b);
         let corner: f64 = (0..m).map(|i| b[i] * b[i] / omega[i * n + i]).sum();
         assert!(corner <= 1.0 && corner >= 1.0 - 1e-12, "corner {corner}");
         assert_eq!(omega[n * n - 1], 0.0);
@@ -352,7 +349,7 @@ fn bad_input_is_an_error() {
     let asymmetric = [1.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
     let mut nan = spd;
     nan[4] = f64::NAN;
-    for bounder in [interval(0), maximiser(), Bounder::Paper] {
+    for bounder in [Bounder::interval(0), maximiser(), Bounder::Paper] {
         let bound = |centre: &[f64], shape: &[f64]| bounder.bound_map(&map, centre, &[shape]);
         assert!(bound(&c, &spd).is_ok());
         assert_eq!(
@@ -390,16 +387,13 @@ fn bad_input_is_an_error() {
             Err(BoundError::WrongSize { .. })
         ));
     }
-    let low_margin = Bounder::Optimised(OptimisedSettings {
-        margin: 0.9,
-        ..OptimisedSettings::default()
-    });
+    let low_margin = Bounder::optimised(0.9);
     assert!(matches!(
         low_margin.bound_map(&map, &c, &[&spd]),
         Err(BoundError::InvalidSettings(_))
     ));
     assert!(matches!(
-        interval(MAX_SPLITS + 1).bound_map(&map, &c, &[&spd]),
+        Bounder::interval(MAX_SPLITS + 1).bound_map(&map, &c, &[&spd]),
         Err(BoundError::InvalidSettings(_))
     ));
 }
@@ -413,18 +407,15 @@ fn scenario_names() {
     let parse = |text: &str| toml::from_str::<File>(text).map(|f| f.bounder);
     assert_eq!(
         parse("bounder = { method = \"certified\" }").unwrap(),
-        interval(0)
+        Bounder::interval(0)
     );
     assert_eq!(
         parse("bounder = { method = \"interval\", splits = 3 }").unwrap(),
-        interval(3)
+        Bounder::interval(3)
     );
     assert_eq!(
         parse("bounder = { method = \"optimised\", margin = 1.5 }").unwrap(),
-        Bounder::Optimised(OptimisedSettings {
-            margin: 1.5,
-            ..OptimisedSettings::default()
-        })
+        Bounder::optimised(1.5)
     );
     assert_eq!(
         parse("bounder = { method = \"paper\" }").unwrap(),
@@ -432,7 +423,7 @@ fn scenario_names() {
     );
     assert!(parse("bounder = { method = \"interval\", split = 3 }").is_err());
     assert!(parse("bounder = { method = \"sampled\" }").is_err());
-    let written = toml::Value::try_from(interval(2)).unwrap();
+    let written = toml::Value::try_from(Bounder::interval(2)).unwrap();
     assert_eq!(
         written.to_string(),
         r#"{ method = "interval", splits = 2 }"#
