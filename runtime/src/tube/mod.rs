@@ -1,11 +1,13 @@
-//! The robust ellipsoidal tube (Theorem 1): its ODE and the nonlinearity
-//! bounder that makes it valid.
+//! The robust ellipsoidal tube (Theorem 1): its ODE, the nonlinearity
+//! bounder that makes it valid, and the robust OCP (14).
 //!
-//! With the feedback `µ(t, s) = v_ref + K(s − q)`, the set `E(q(t), Q(t))`
-//! contains every trajectory of `ṡ = f(s, w) + G µ` with `w ∈ E(0, Q_w)`
-//! whenever Q follows the tube ODE ([`ode`]) with a bound Ω on the
-//! linearisation remainder and the inputs stay within their bounds.
+//! With the feedback `µ(t, s) = v_ref + K(s − q)`, the set
+//! `E(q(t), Q(t)) = {q + Q^{1/2} ν : ‖ν‖ ≤ 1}` contains every trajectory of
+//! `ṡ = f(s, w) + G µ` with `w ∈ E(0, Q_w)` whenever Q follows the tube ODE
+//! ([`ode`]) with a bound Ω on the linearisation remainder ([`bounder`]:
+//! `Ω_n`, `Ω_c`) and the inputs stay within their bounds.
 
+pub mod bounder;
 pub mod ode;
 pub mod packed;
 pub mod tightening;
