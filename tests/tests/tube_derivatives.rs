@@ -262,14 +262,14 @@ fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
         let values = |z: &[f64]| {
             let (x, p) = split::<M>(z);
             let mut v = vec![0.0; nr];
-            t.evaluate(x, p, &mut v, None);
+            t.evaluate(0..nr, x, p, &mut v, None);
             v
         };
         let grads = |z: &[f64]| {
             let (x, p) = split::<M>(z);
             let mut v = vec![0.0; nr];
             let mut g = vec![0.0; nr * nt];
-            t.evaluate(x, p, &mut v, Some(&mut g));
+            t.evaluate(0..nr, x, p, &mut v, Some(&mut g));
             g
         };
         let g = grads(&z);
@@ -287,7 +287,7 @@ fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
         }
         let mu: Vec<f64> = (0..nr).map(|_| r.random_range(0.0..1.0)).collect();
         let mut h = vec![0.0; nt * nt];
-        t.weighted_hessian(&c.x, &c.p, &mu, &mut h);
+        t.weighted_hessian(0..nr, &c.x, &c.p, &mu, &mut h);
         let weighted = |z: &[f64]| {
             let g = grads(z);
             (0..nt)

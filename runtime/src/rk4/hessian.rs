@@ -21,7 +21,8 @@ impl Rk4 {
     /// [`Rk4::integrated_hessian`] for the nominal ODE of `m`, with path
     /// terms over the state only: `path(j, x_j)` gives the gradient and
     /// Hessian (NS and NS × NS) of the multiplier-weighted path constraints
-    /// after inner step j.
+    /// after inner step j (it is not asked at the piece's end, which the
+    /// next node's constraints cover).
     pub fn lagrangian_hessian<M: Model>(
         &self,
         m: &M,
@@ -40,7 +41,8 @@ impl Rk4 {
             lambda,
             trace,
             |j, x| {
-                path(j, x).map(|(g, h)| {
+                let inner = j < self.steps;
+                inner.then(|| path(j, x)).flatten().map(|(g, h)| {
                     let mut gp = g;
                     gp.resize(nt, 0.0);
                     let mut hp = vec![0.0; nt * nt];
@@ -59,9 +61,9 @@ impl Rk4 {
     /// [`Rk4::integrate`] integrated with `record` set and sensitivities on
     /// (its trace taken with [`Rk4Work::swap_trace`](super::Rk4Work::swap_trace)).
     ///
-    /// `path(j, x_j)` gives, for an inner step j, the gradient and Hessian
-    /// over `(x, p)` (nx + np and its square) of the multiplier-weighted path
-    /// constraints there.
+    /// `path(j, x_j)` gives, after step j (`1..=steps`, the last one being
+    /// the piece's end), the gradient and Hessian over `(x, p)` (nx + np and
+    /// its square) of the multiplier-weighted path constraints there.
     #[allow(clippy::too_many_arguments)]
     pub fn integrated_hessian<O: PieceOde>(
         &self,
@@ -97,10 +99,8 @@ impl Rk4 {
         }
         for n in (0..self.steps).rev() {
             ode.begin_step(n);
-            // Path terms at x_{n+1} (an inner step: not the piece's end).
-            if n + 1 < self.steps
-                && let Some((g, hc)) = path(n + 1, &trace.x[n * nx..(n + 1) * nx])
-            {
+            // Path terms at x_{n+1}.
+            if let Some((g, hc)) = path(n + 1, &trace.x[n * nx..(n + 1) * nx]) {
                 for i in 0..nx {
                     xbar[i] += g[i];
                 }

@@ -10,4 +10,6 @@
 pub mod bounder;
 pub mod ode;
 pub mod packed;
+pub mod propagate;
 pub mod tightening;
+pub mod transcription;

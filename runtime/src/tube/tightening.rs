@@ -16,6 +16,8 @@
 //! c along one direction, which [`Dual`] evaluation of the generated
 //! constraint Hessians gives.
 
+use std::ops::Range;
+
 use super::ode::TubeLayout;
 use super::packed::{packed_index, packed_len};
 use crate::{Dual, Model};
@@ -90,9 +92,24 @@ impl<'m, M: Model> Tightening<'m, M> {
         }
     }
 
-    /// The rows, in output order.
+    /// The rows, in output order: input rows first.
     pub fn rows(&self) -> &[TubeRow] {
         &self.rows
+    }
+
+    /// The range of the input rows (which depend on p) in [`Self::rows`].
+    pub fn input_rows(&self) -> Range<usize> {
+        let n = self
+            .rows
+            .iter()
+            .take_while(|r| matches!(r, TubeRow::InputUpper(_) | TubeRow::InputLower(_)))
+            .count();
+        0..n
+    }
+
+    /// The range of the rows that depend on the state only.
+    pub fn state_rows(&self) -> Range<usize> {
+        self.input_rows().end..self.rows.len()
     }
 
     /// Sets Ω_c (one per piece, unscaled) used from now on.
@@ -100,17 +117,31 @@ impl<'m, M: Model> Tightening<'m, M> {
         self.omega_c.copy_from_slice(omega_c);
     }
 
-    /// Row values at (x, p) into `out`; with `grad`, also each row's
-    /// gradient over (x, p) (rows × (nx + np), row-major).
-    pub fn evaluate(&self, x: &[f64], p: &[f64], out: &mut [f64], mut grad: Option<&mut [f64]>) {
+    /// Values of the rows `range` at (x, p) into `out`; with `grad`, also
+    /// each row's gradient over (x, p) (rows × (nx + np), row-major).
+    pub fn evaluate(
+        &self,
+        range: Range<usize>,
+        x: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+        mut grad: Option<&mut [f64]>,
+    ) {
         let l = self.layout;
         let (n, nx) = (l.ns, l.nx());
         let nt = nx + l.np();
-        let pieces = self.pieces(x, grad.is_some());
+        let has_pieces = self.rows[range.clone()]
+            .iter()
+            .any(|r| matches!(r, TubeRow::Piece(_)));
+        let pieces = if has_pieces {
+            self.pieces(x, grad.is_some())
+        } else {
+            Vec::new()
+        };
         if let Some(g) = grad.as_deref_mut() {
             g.fill(0.0);
         }
-        for (r, row) in self.rows.iter().enumerate() {
+        for (r, row) in self.rows[range].iter().enumerate() {
             let g = grad.as_deref_mut().map(|g| &mut g[r * nt..(r + 1) * nt]);
             out[r] = match *row {
                 TubeRow::InputUpper(i) | TubeRow::InputLower(i) => {
@@ -162,14 +193,25 @@ impl<'m, M: Model> Tightening<'m, M> {
         }
     }
 
-    /// `Σᵣ μᵣ ∇²gᵣ` over (x, p) ((nx + np)², row-major) into `out`.
-    pub fn weighted_hessian(&self, x: &[f64], p: &[f64], mu: &[f64], out: &mut [f64]) {
+    /// `Σᵣ μᵣ ∇²gᵣ` over the rows `range` at (x, p) ((nx + np)², row-major)
+    /// into `out`; rows with `μᵣ = 0` are skipped.
+    pub fn weighted_hessian(
+        &self,
+        range: Range<usize>,
+        x: &[f64],
+        p: &[f64],
+        mu: &[f64],
+        out: &mut [f64],
+    ) {
         let l = self.layout;
         let (n, nx) = (l.ns, l.nx());
         let nt = nx + l.np();
         out.fill(0.0);
         let mut piece_weights = vec![0.0; M::CONSTRAINTS.len()];
-        for (r, row) in self.rows.iter().enumerate() {
+        for (r, row) in self.rows[range].iter().enumerate() {
+            if mu[r] == 0.0 {
+                continue;
+            }
             match *row {
                 TubeRow::InputUpper(i) | TubeRow::InputLower(i) => {
                     let (lo, hi) = self.input[i];

@@ -1,0 +1,200 @@
+//! A tube integrated along a given feedback law, with Ω from a bounder.
+//!
+//! Given pieces of `(v_ref, K)` held constant for `T/N` each, the tube ODE
+//! ([`super::ode`]) is integrated step by step from `E(s₀, Q₀)`. Each step
+//! needs the bound Ω over every tube the step passes through, which the
+//! step itself produces, so it is taken as a predictor–corrector: bound the
+//! tube at the step's start, integrate, bound the tube at the end, and
+//! re-integrate with the larger of both bounds per row; both tubes are first
+//! inflated by `(1 + β)`, which covers the tubes between the two ends.
+//! λ and κ follow the weighted trace rule, which minimises the weighted trace
+//! of Q̇ at each instant: `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`,
+//! `κ = √(tr(W Ω)/tr(W Q))` with a diagonal weight W.
+//!
+//! This is the tube of Theorem 1 for a fixed law: the initial guess of the
+//! robust OCP and the object a Monte Carlo check of the tube's invariance
+//! runs against.
+
+use super::bounder::{BoundError, Bounder};
+use super::ode::{TubeLayout, TubeOde};
+use super::packed::{pack, packed_len, unpack};
+use crate::Model;
+use crate::rk4::{Rk4, Rk4Work};
+
+/// One piece of a feedback law `µ(t, s) = v_ref + K (s − q(t))`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeedbackPiece {
+    /// The reference control (NQ).
+    pub v_ref: Vec<f64>,
+    /// The gain K (NQ × NS, row-major, unscaled).
+    pub gain: Vec<f64>,
+}
+
+/// A tube sampled after every integrator step, with the data it used.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tube {
+    /// Times (s), from 0.
+    pub t: Vec<f64>,
+    /// Centres q.
+    pub q: Vec<Vec<f64>>,
+    /// Shapes Q (NS × NS, row-major).
+    pub shape: Vec<Vec<f64>>,
+    /// Per step (one fewer than the samples): Ω_n, Ω_c, λ, κ.
+    pub omega_n: Vec<Vec<f64>>,
+    /// Per step: Ω_c of each constraint piece.
+    pub omega_c: Vec<Vec<f64>>,
+    /// Per step: λ.
+    pub lambda: Vec<f64>,
+    /// Per step: κ.
+    pub kappa: Vec<f64>,
+}
+
+/// How [`propagate`] integrates and bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Propagation {
+    /// The bounder of the remainders.
+    pub bounder: Bounder,
+    /// `Q_w` (NW × NW).
+    pub disturbance: Vec<f64>,
+    /// Time of each piece (s).
+    pub piece_time: f64,
+    /// RK4 steps per piece.
+    pub steps_per_piece: usize,
+    /// β: tubes are inflated to `(1 + β) Q` before they are bounded.
+    pub inflation: f64,
+    /// The diagonal weight W of the trace rule (NS).
+    pub trace_weights: Vec<f64>,
+}
+
+/// Integrates the tube from `E(s0, Q0)` along `law`.
+pub fn propagate<M: Model>(
+    model: &M,
+    settings: &Propagation,
+    s0: &[f64],
+    q0: &[f64],
+    law: &[FeedbackPiece],
+) -> Result<Tube, BoundError> {
+    let l = TubeLayout::of::<M>();
+    let n = l.ns;
+    let ones = vec![1.0; n];
+    let mut ode = TubeOde::new(model, &settings.disturbance, &ones);
+    let dt = settings.piece_time / settings.steps_per_piece as f64;
+    let rk4 = Rk4 { steps: 1, h: dt };
+    let mut work = Rk4Work::with_dims(l.nx(), l.np());
+    let mut x = s0.to_vec();
+    x.resize(l.nx(), 0.0);
+    pack(n, q0, &mut x[n..]);
+    let mut tube = Tube {
+        t: vec![0.0],
+        q: vec![s0.to_vec()],
+        shape: vec![q0.to_vec()],
+        omega_n: Vec::new(),
+        omega_c: Vec::new(),
+        lambda: Vec::new(),
+        kappa: Vec::new(),
+    };
+    let mut p = vec![0.0; l.np()];
+    let mut next = vec![0.0; l.nx()];
+    let mut full = vec![0.0; n * n];
+    for (k, piece) in law.iter().enumerate() {
+        p[..l.nv].copy_from_slice(&piece.v_ref);
+        p[l.gain(0, 0)..l.lambda()].copy_from_slice(&piece.gain);
+        for j in 0..settings.steps_per_piece {
+            unpack(n, &x[n..], &mut full);
+            let start = inflated_bounds(model, settings, &x[..n], &full)?;
+            // Predictor with the start's bound, corrector with the larger of
+            // the start's and the predicted end's.
+            step(
+                model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &start.0, &mut next,
+            );
+            unpack(n, &next[n..], &mut full);
+            let end = inflated_bounds(model, settings, &next[..n], &full)?;
+            let bounds = (max(&start.0, &end.0), max(&start.1, &end.1));
+            let (lam, kap) = step(
+                model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
+            );
+            let omega = settings.bounder.omega(&bounds.0);
+            x.copy_from_slice(&next);
+            unpack(n, &x[n..], &mut full);
+            tube.t
+                .push(((k * settings.steps_per_piece + j + 1) as f64) * dt);
+            tube.q.push(x[..n].to_vec());
+            tube.shape.push(full.clone());
+            tube.omega_n.push(omega);
+            tube.omega_c.push(bounds.1);
+            tube.lambda.push(lam);
+            tube.kappa.push(kap);
+        }
+    }
+    debug_assert_eq!(x.len(), n + packed_len(n));
+    Ok(tube)
+}
+
+/// One RK4 step from `x` with Ω from the row bounds `rows` and λ, κ by the
+/// trace rule (written into `p`); returns (λ, κ).
+#[allow(clippy::too_many_arguments)]
+fn step<M: Model>(
+    model: &M,
+    settings: &Propagation,
+    ode: &mut TubeOde<'_, M>,
+    rk4: &Rk4,
+    work: &mut Rk4Work,
+    x: &[f64],
+    p: &mut [f64],
+    rows: &[f64],
+    next: &mut [f64],
+) -> (f64, f64) {
+    let l = ode.layout();
+    let omega = settings.bounder.omega(rows);
+    let (lam, kap) = trace_rule(model, settings, x, &omega);
+    p[l.lambda()] = lam;
+    p[l.kappa()] = kap;
+    ode.set_omega(&omega);
+    rk4.integrate(ode, x, p, 1.0, next, None, work, |_, _, _| {});
+    (lam, kap)
+}
+
+/// Per-row bounds and Ω_c at `E(q, (1 + β) Q)`.
+fn inflated_bounds<M: Model>(
+    model: &M,
+    settings: &Propagation,
+    q: &[f64],
+    shape: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), BoundError> {
+    let grown: Vec<f64> = shape
+        .iter()
+        .map(|v| v * (1.0 + settings.inflation))
+        .collect();
+    let b = settings
+        .bounder
+        .bound(model, q, &grown, &settings.disturbance)?;
+    Ok((b.row_bounds, b.omega_c))
+}
+
+/// λ and κ of the weighted trace rule at tube state `x` (Q unscaled).
+fn trace_rule<M: Model>(model: &M, settings: &Propagation, x: &[f64], omega: &[f64]) -> (f64, f64) {
+    let (n, nw) = (M::NS, M::NW);
+    let w = &settings.trace_weights;
+    let mut full = vec![0.0; n * n];
+    unpack(n, &x[n..], &mut full);
+    let mut b = vec![0.0; n * nw];
+    model.jac_w(&x[..n], &vec![0.0; nw], &mut b);
+    let qw = &settings.disturbance;
+    let (mut tr_q, mut tr_b, mut tr_o) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        tr_q += w[i] * full[i * n + i];
+        tr_o += w[i] * omega[i * n + i];
+        for a in 0..nw {
+            for c in 0..nw {
+                tr_b += w[i] * b[i * nw + a] * qw[a * nw + c] * b[i * nw + c];
+            }
+        }
+    }
+    // A zero Ω still needs κ > 0: κQ is then pure growth, so keep it small.
+    let kappa = (tr_o / tr_q).sqrt().max(1e-9);
+    ((tr_b / tr_q).sqrt(), kappa)
+}
+
+fn max(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x.max(*y)).collect()
+}
