@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{rng, state};
+use common::{assert_matches_finite_differences, central_difference, relative_step, rng, state};
 use rand::RngExt;
 use vitrum::Model;
 use vitrum::rk4::{Rk4, Rk4Work, Trace, n_params};
@@ -47,7 +47,12 @@ fn sensitivities_match_finite_differences() {
         let mut s = vec![0.0; NS * np];
         end(&m, &rk4, &p, Some(&mut s), &mut work);
         for j in 0..np {
-            let column = central_difference(&p, j, 1e-6, |p| end(&m, &rk4, p, None, &mut work));
+            let column = central_difference(
+                |p| end(&m, &rk4, p, None, &mut work),
+                &p,
+                j,
+                relative_step(&p, j, 1e-6),
+            );
             for (i, &fd) in column.iter().enumerate() {
                 let a = s[i * np + j];
                 assert!(
@@ -86,49 +91,6 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
         let mut hess = vec![0.0; np * np];
         rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &trace, |_, _| None, &mut hess);
         assert_matches_finite_differences(&hess, &p, |p| grad(p, &mut work));
-    }
-}
-
-/// `∂f/∂p_j` at p by central differences with step `rel · max(|p_j|, 1)`.
-fn central_difference(
-    p: &[f64],
-    j: usize,
-    rel: f64,
-    mut f: impl FnMut(&[f64]) -> Vec<f64>,
-) -> Vec<f64> {
-    let h = rel * p[j].abs().max(1.0);
-    let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
-    pp[j] += h;
-    pm[j] -= h;
-    let (fp, fm) = (f(&pp), f(&pm));
-    fp.iter()
-        .zip(&fm)
-        .map(|(a, b)| (a - b) / (2.0 * h))
-        .collect()
-}
-
-/// The Hessian `hess` (row-major) at p against central differences of the
-/// gradient `grad`, to 1e-6 of its largest entry; and symmetric.
-fn assert_matches_finite_differences(
-    hess: &[f64],
-    p: &[f64],
-    mut grad: impl FnMut(&[f64]) -> Vec<f64>,
-) {
-    let np = p.len();
-    let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
-    for j in 0..np {
-        let column = central_difference(p, j, 1e-5, &mut grad);
-        for (i, &fd) in column.iter().enumerate() {
-            let a = hess[i * np + j];
-            assert!(
-                (a - fd).abs() <= 1e-6 * scale,
-                "H[{i}][{j}] = {a}, finite difference {fd} (scale {scale})"
-            );
-            assert!(
-                (a - hess[j * np + i]).abs() <= 1e-12 * scale,
-                "H not symmetric"
-            );
-        }
     }
 }
 

@@ -38,15 +38,51 @@ pub fn close(a: f64, b: f64, tol: f64) -> bool {
 }
 
 /// Central difference `(f(x + h eⱼ) − f(x − h eⱼ)) / 2h` for every output.
-pub fn central_difference(f: impl Fn(&[f64]) -> Vec<f64>, x: &[f64], j: usize, h: f64) -> Vec<f64> {
+pub fn central_difference(
+    mut f: impl FnMut(&[f64]) -> Vec<f64>,
+    x: &[f64],
+    j: usize,
+    h: f64,
+) -> Vec<f64> {
     let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
     xp[j] += h;
     xm[j] -= h;
-    f(&xp)
-        .iter()
+    let fp = f(&xp);
+    fp.iter()
         .zip(f(&xm))
         .map(|(p, m)| (p - m) / (2.0 * h))
         .collect()
+}
+
+/// A difference step relative to the variable's size: `rel · max(|xⱼ|, 1)`.
+pub fn relative_step(x: &[f64], j: usize, rel: f64) -> f64 {
+    rel * x[j].abs().max(1.0)
+}
+
+/// The Hessian `hess` (row-major, `p.len()` square) at p against central
+/// differences of the gradient `grad` (steps `relative_step(p, j, 1e-5)`),
+/// to 1e-6 of its largest entry; and symmetric.
+pub fn assert_matches_finite_differences(
+    hess: &[f64],
+    p: &[f64],
+    mut grad: impl FnMut(&[f64]) -> Vec<f64>,
+) {
+    let np = p.len();
+    let scale = hess.iter().fold(1.0_f64, |a, b| a.max(b.abs()));
+    for j in 0..np {
+        let column = central_difference(&mut grad, p, j, relative_step(p, j, 1e-5));
+        for (i, &fd) in column.iter().enumerate() {
+            let a = hess[i * np + j];
+            assert!(
+                (a - fd).abs() <= 1e-6 * scale,
+                "H[{i}][{j}] = {a}, finite difference {fd} (scale {scale})"
+            );
+            assert!(
+                (a - hess[j * np + i]).abs() <= 1e-12 * scale,
+                "H not symmetric"
+            );
+        }
+    }
 }
 
 /// The path of a file in the workspace.
