@@ -33,7 +33,7 @@
 //! pieces = 10                        # N piecewise-constant control pieces
 //! integrator = "rk4"
 //! steps_per_piece = 10
-//! path_constraints = "nodes"         # nodes | steps | off
+//! path_constraints = "nodes"         # nodes | steps (also after every RK4 step) | off
 //! initial_time = 1.0                 # guess of T; default 1 s clamped into `time`
 //!
 //! [parameters]                       # optional: spec parameters by name
@@ -156,7 +156,8 @@ pub struct Transcription {
     pub integrator: Integrator,
     /// Integrator steps per piece (≥ 1).
     pub steps_per_piece: usize,
-    /// Where the path constraints `c(s) ≤ 0` are imposed.
+    /// Where the path constraints (the pieces `c(s) ≤ 0`, the state bounds)
+    /// are imposed.
     pub path_constraints: PathConstraints,
     /// Initial guess of T (s); `None` for 1 s clamped into `bounds.time`.
     pub initial_time: Option<f64>,

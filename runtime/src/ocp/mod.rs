@@ -2,6 +2,7 @@
 //! solution with the between-node check.
 
 pub mod problem;
+mod path;
 mod solution;
 mod transcription;
 

@@ -4,17 +4,20 @@
 //! `s(T) = s_T`, bounds on θ, u, v and T, and the model's smooth constraint
 //! pieces `c(s) ≤ 0`.
 
-/// Where the path constraints `c(s) ≤ 0` are imposed.
+/// Where the path constraints — the model's pieces `c(s) ≤ 0` and the
+/// bounds of θ, θ̇, u — are imposed. The bounds always hold at the nodes,
+/// where the states are variables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PathConstraints {
-    /// At the shooting nodes (the usual choice; the solution may exceed the
-    /// bound between nodes, which is reported).
+    /// At the shooting nodes only (the solution may leave them between the
+    /// nodes, which the between-node check reports).
     #[default]
     Nodes,
-    /// At the nodes and after every integrator step inside each piece.
+    /// At the nodes and after every integrator step inside each piece: the
+    /// pieces and every finite bound of θ, θ̇ and u.
     Steps,
-    /// Not imposed.
+    /// The pieces not imposed (the bounds at the nodes only).
     Off,
 }
 

@@ -2,15 +2,18 @@
 //!
 //! Variables `x = (s₀, v₀, s₁, v₁, …, s_{N−1}, v_{N−1}, s_N, T)`. Equalities:
 //! the continuity defects `Φ(s_k, v_k, T) − s_{k+1}` (Φ: `steps` RK4 steps of
-//! the time-scaled system). Inequalities: the model's smooth constraint
-//! pieces `c(s)/β ≤ 0` (β = the constraint's bound, for scaling) at the
-//! interior nodes, and with [`PathConstraints::Steps`] also after every RK4
-//! step inside each piece (not at the boundary nodes, whose fixed parts the
-//! scenario checks). Given components of `s₀`, `s_N` are fixed through their
-//! bounds.
+//! the time-scaled system). Inequalities ([`PathRows`]): the model's smooth
+//! constraint pieces `c(s)/β ≤ 0` at the interior nodes (not at the boundary
+//! nodes, whose fixed parts the scenario checks), and with
+//! [`PathConstraints::Steps`] every path constraint — the pieces and the
+//! finite θ, θ̇, u bounds — after every RK4 step inside each piece, as
+//! functions of `(s_k, v_k, T)` through the forward sensitivity. The nodes'
+//! bounds are variable bounds; given components of `s₀`, `s_N` are fixed
+//! through them. v is constant on a piece, so its bounds hold everywhere.
 //! Element k of the Lagrangian is `(s_k, v_k, T)` with piece k's defect and
 //! its path constraints.
 
+use super::path::PathRows;
 use super::problem::{Guess, OcpSpec, PathConstraints};
 use crate::Model;
 use crate::nlp::{Element, Nlp};
@@ -22,13 +25,10 @@ pub struct MultipleShooting<'m, M: Model> {
     spec: OcpSpec,
     rk4: Rk4,
     work: Rk4Work,
-    /// 1/β for each constraint piece.
-    piece_scale: Vec<f64>,
+    rows: PathRows,
     /// Buffers.
     sens: Vec<f64>,
     x_end: Vec<f64>,
-    c_buf: Vec<f64>,
-    cjac_buf: Vec<f64>,
     /// Forward traces of every piece at `traced_x` (from the last Jacobian
     /// evaluation), reused by the exact Hessian.
     traces: Vec<Trace>,
@@ -54,20 +54,23 @@ impl<M: Model> MultipleShooting<'_, M> {
     pub fn t(&self) -> usize {
         self.spec.pieces * Self::stride() + M::NS
     }
-    fn n_pieces(&self) -> usize {
-        M::CONSTRAINTS.len()
-    }
-    /// Path-constraint rows of piece k: at node k (k ≥ 1) and after steps
-    /// `1..steps` inside the piece.
-    fn rows_per_piece(&self, k: usize) -> usize {
-        let nc = self.n_pieces();
+    /// Path-constraint rows at node k (k ≥ 1).
+    fn node_rows(&self, k: usize) -> usize {
         match self.spec.path_constraints {
             PathConstraints::Off => 0,
-            PathConstraints::Nodes => usize::from(k > 0) * nc,
-            PathConstraints::Steps => {
-                usize::from(k > 0) * nc + (self.spec.steps_per_piece - 1) * nc
-            }
+            _ => usize::from(k > 0) * self.rows.at_node(),
         }
+    }
+    /// Path-constraint rows after each inner step `1..steps` of a piece.
+    fn step_rows(&self) -> usize {
+        match self.spec.path_constraints {
+            PathConstraints::Steps => self.rows.at_step(),
+            _ => 0,
+        }
+    }
+    /// Path-constraint rows of piece k: at node k and after its inner steps.
+    fn rows_per_piece(&self, k: usize) -> usize {
+        self.node_rows(k) + (self.spec.steps_per_piece - 1) * self.step_rows()
     }
     fn first_row(&self, k: usize) -> usize {
         (0..k).map(|j| self.rows_per_piece(j)).sum()
@@ -77,20 +80,6 @@ impl<M: Model> MultipleShooting<'_, M> {
 impl<'m, M: Model> MultipleShooting<'m, M> {
     /// Transcribes `spec` for `model`.
     pub fn new(model: &'m M, spec: OcpSpec) -> Self {
-        let mut bounds = vec![0.0; M::MEASURES.len()];
-        model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
-        let piece_scale = M::CONSTRAINTS
-            .iter()
-            .map(|p| {
-                let name = p.split('[').next().unwrap_or(p);
-                let k = M::MEASURES
-                    .iter()
-                    .position(|m| *m == name)
-                    .expect("piece of a constraint");
-                1.0 / bounds[k].abs().max(1e-300)
-            })
-            .map(|s| if s.is_finite() && s > 0.0 { s } else { 1.0 })
-            .collect();
         let rk4 = Rk4 {
             steps: spec.steps_per_piece,
             h: 1.0 / (spec.pieces * spec.steps_per_piece) as f64,
@@ -101,14 +90,12 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             traces: vec![Trace::default(); spec.pieces],
             traced_x: Vec::new(),
             guess: None,
+            rows: PathRows::new(model, &spec),
             spec,
             rk4,
             work: Rk4Work::new::<M>(),
-            piece_scale,
             sens: vec![0.0; M::NS * np],
             x_end: vec![0.0; M::NS],
-            c_buf: vec![0.0; M::CONSTRAINTS.len()],
-            cjac_buf: vec![0.0; M::CONSTRAINTS.len() * M::NS],
         }
     }
 
@@ -233,19 +220,13 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             }
         }
         let n_eq = self.n_eq();
-        let nc = self.n_pieces();
         for k in 0..self.spec.pieces {
             let mut row = n_eq + self.first_row(k);
-            let node_rows = if k > 0 && self.spec.path_constraints != PathConstraints::Off {
-                nc
-            } else {
-                0
-            };
-            for _ in 0..node_rows {
+            for _ in 0..self.node_rows(k) {
                 e.extend((Self::s(k)..Self::s(k) + ns).map(|c| (row, c)));
                 row += 1;
             }
-            for _ in node_rows..self.rows_per_piece(k) {
+            for _ in self.node_rows(k)..self.rows_per_piece(k) {
                 e.extend(shooting_cols(k).map(|c| (row, c)));
                 row += 1;
             }
@@ -254,51 +235,36 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn constraints(&mut self, x: &[f64], values: &mut [f64], mut jacobian: Option<&mut [f64]>) {
-        let (ns, nq, nc) = (M::NS, M::NQ, self.n_pieces());
+        let (ns, nq) = (M::NS, M::NQ);
         let np = n_params::<M>();
         let t = x[self.t()];
         let n_eq = self.n_eq();
-        let zero_w = vec![0.0; M::NW];
         // Jacobian entries are written in `jacobian_structure` order: first
         // every defect row, then every path row; track both cursors.
         let mut defect_entry = 0;
         let mut path_entry = self.spec.pieces * ns * (np + 1);
         let steps = self.spec.steps_per_piece;
-        let mode = self.spec.path_constraints;
+        let step_rows = self.step_rows();
         self.work.record = jacobian.is_some();
         for k in 0..self.spec.pieces {
             let s_k = &x[Self::s(k)..Self::s(k) + ns];
             let v_k = &x[Self::v(k)..Self::v(k) + nq];
             let mut row = n_eq + self.first_row(k);
-            // Node constraints at s_k (k ≥ 1).
-            if k > 0 && mode != PathConstraints::Off {
-                self.model.constraints(s_k, &zero_w, &mut self.c_buf);
-                for i in 0..nc {
-                    values[row + i] = self.c_buf[i] * self.piece_scale[i];
-                }
+            let node_rows = self.node_rows(k);
+            if node_rows > 0 {
+                let rows = &mut self.rows;
+                rows.values(self.model, s_k, false, &mut values[row..row + node_rows]);
                 if let Some(jac) = jacobian.as_deref_mut() {
-                    self.model.constraint_jac(s_k, &zero_w, &mut self.cjac_buf);
-                    for i in 0..nc {
-                        for j in 0..ns {
-                            jac[path_entry] = self.cjac_buf[i * ns + j] * self.piece_scale[i];
-                            path_entry += 1;
-                        }
-                    }
+                    let n = node_rows * ns;
+                    rows.jacobian(self.model, s_k, None, &mut jac[path_entry..path_entry + n]);
+                    path_entry += n;
                 }
-                row += nc;
+                row += node_rows;
             }
-            // Integrate the piece; constraints after the inner steps.
-            let want_sens = jacobian.is_some();
-            let (model, scale, c_buf, cjac_buf) = (
-                self.model,
-                &self.piece_scale,
-                &mut self.c_buf,
-                &mut self.cjac_buf,
-            );
-            let jac_ref = &mut jacobian;
-            let sens = want_sens.then_some(&mut self.sens[..]);
-            let rk4 = self.rk4;
-            rk4.piece(
+            // Integrate the piece; the rows after the inner steps.
+            let sens = jacobian.is_some().then_some(&mut self.sens[..]);
+            let (model, rows, jac_ref) = (self.model, &mut self.rows, &mut jacobian);
+            self.rk4.piece(
                 model,
                 s_k,
                 v_k,
@@ -307,26 +273,16 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 sens,
                 &mut self.work,
                 |j, xj, sj| {
-                    if mode != PathConstraints::Steps || j == steps {
+                    if step_rows == 0 || j == steps {
                         return;
                     }
-                    model.constraints(xj, &zero_w, c_buf);
-                    for i in 0..nc {
-                        values[row + i] = c_buf[i] * scale[i];
-                    }
+                    rows.values(model, xj, true, &mut values[row..row + step_rows]);
                     if let (Some(jac), Some(sj)) = (jac_ref.as_deref_mut(), sj) {
-                        model.constraint_jac(xj, &zero_w, cjac_buf);
-                        for i in 0..nc {
-                            for col in 0..np {
-                                let d: f64 = (0..ns)
-                                    .map(|l| cjac_buf[i * ns + l] * sj[l * np + col])
-                                    .sum();
-                                jac[path_entry] = d * scale[i];
-                                path_entry += 1;
-                            }
-                        }
+                        let n = step_rows * np;
+                        rows.jacobian(model, xj, Some(sj), &mut jac[path_entry..path_entry + n]);
+                        path_entry += n;
                     }
-                    row += nc;
+                    row += step_rows;
                 },
             );
             if self.work.record {
@@ -353,84 +309,48 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     /// Per piece: the second-order adjoint of RK4 with the defect
-    /// multipliers ([`Rk4::lagrangian_hessian`]) plus the generated
-    /// constraint Hessians at the node and inner steps.
+    /// multipliers and the path rows after the inner steps
+    /// ([`Rk4::lagrangian_hessian`]), plus the generated constraint Hessians
+    /// at the node.
     fn lagrangian_hessians(&mut self, x: &[f64], z: &[f64], blocks: &mut [Vec<f64>]) -> bool {
-        let (ns, nc, nz) = (M::NS, self.n_pieces(), M::NS + M::NW);
+        let ns = M::NS;
         let np = n_params::<M>();
         let t = x[self.t()];
         let n_eq = self.n_eq();
-        let zero_w = vec![0.0; M::NW];
-        let mut chess = vec![0.0; nc * nz * nz];
-        let mode = self.spec.path_constraints;
         if self.traced_x != x {
             let mut c = vec![0.0; self.n_eq() + self.n_ineq()];
             let mut j = vec![0.0; self.jacobian_structure().len()];
             self.constraints(x, &mut c, Some(&mut j));
         }
-        let node_rows = |k: usize| {
-            if k > 0 && mode != PathConstraints::Off {
-                nc
-            } else {
-                0
-            }
-        };
-        // Σᵢ μᵢ βᵢ ∇c, ∇²c (s-block) at a state.
-        let weighted = |model: &M,
-                        s: &[f64],
-                        mu: &[f64],
-                        scale: &[f64],
-                        chess: &mut Vec<f64>,
-                        cjac: &mut Vec<f64>| {
-            model.constraint_hessians(s, &zero_w, chess);
-            model.constraint_jac(s, &zero_w, cjac);
-            let (mut g, mut h) = (vec![0.0; ns], vec![0.0; ns * ns]);
-            for i in 0..nc {
-                let w = mu[i] * scale[i];
-                for a in 0..ns {
-                    g[a] += w * cjac[i * ns + a];
-                    for b in 0..ns {
-                        h[a * ns + b] += w * chess[i * nz * nz + a * nz + b];
-                    }
-                }
-            }
-            (g, h)
-        };
+        let step_rows = self.step_rows();
         for k in 0..self.spec.pieces {
             let block = &mut blocks[k];
             block.clear();
             block.resize(np * np, 0.0);
             let s_k = &x[Self::s(k)..Self::s(k) + ns];
             let first = n_eq + self.first_row(k);
-            if node_rows(k) > 0 {
-                let mu = &z[first..first + nc];
-                let (_, h) = weighted(
-                    self.model,
-                    s_k,
-                    mu,
-                    &self.piece_scale,
-                    &mut chess,
-                    &mut self.cjac_buf,
-                );
+            let node_rows = self.node_rows(k);
+            if node_rows > 0 {
+                let mu = &z[first..first + node_rows];
+                let (_, h) = self.rows.weighted(self.model, s_k, false, mu);
                 for a in 0..ns {
                     for b in 0..ns {
                         block[a * np + b] += h[a * ns + b];
                     }
                 }
             }
-            let rk4 = self.rk4;
             let lambda = &z[k * ns..(k + 1) * ns];
-            let step_first = first + node_rows(k);
-            let (model, scale, cjac) = (self.model, &self.piece_scale, &mut self.cjac_buf);
-            rk4.lagrangian_hessian(
+            let step_first = first + node_rows;
+            let (model, rows) = (self.model, &mut self.rows);
+            self.rk4.lagrangian_hessian(
                 model,
                 t,
                 lambda,
                 &self.traces[k],
                 |j, xj| {
-                    (mode == PathConstraints::Steps).then(|| {
-                        let mu = &z[step_first + (j - 1) * nc..step_first + j * nc];
-                        weighted(model, xj, mu, scale, &mut chess, cjac)
+                    (step_rows > 0).then(|| {
+                        let mu = &z[step_first + (j - 1) * step_rows..][..step_rows];
+                        rows.weighted(model, xj, true, mu)
                     })
                 },
                 block,

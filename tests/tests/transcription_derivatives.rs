@@ -1,0 +1,168 @@
+//! The multiple-shooting NLP of the youBot with every path constraint after
+//! every RK4 step: its rows, its constraint Jacobian against central
+//! differences of the constraint values, and its exact element Hessians
+//! against central differences of the Lagrangian's gradient.
+
+mod common;
+
+use common::{
+    assert_matches_finite_differences, central_difference, relative_step, rng, state,
+    workspace_file,
+};
+use rand::RngExt;
+use vitrum::Model;
+use vitrum::nlp::Nlp;
+use vitrum::ocp::{MultipleShooting, OcpSpec, PathConstraints};
+use vitrum::scenario::Scenario;
+use vitrum_models::YoubotGlass;
+
+type M = YoubotGlass;
+
+/// The case study on 2 pieces of 5 RK4 steps with `steps`, and θ̇ bounds
+/// that are two-sided, one-sided and absent, so that every kind of bound row
+/// (and a skipped infinite side) is exercised.
+fn spec(m: &mut M) -> OcpSpec {
+    let scenario = Scenario::load(workspace_file("models/youbot_glass.toml")).unwrap();
+    let mut spec = scenario.resolve(m).unwrap();
+    spec.pieces = 2;
+    spec.steps_per_piece = 5;
+    spec.path_constraints = PathConstraints::Steps;
+    spec.theta_dot = vec![
+        (-5.0, 5.0),
+        (f64::NEG_INFINITY, 4.0),
+        (f64::NEG_INFINITY, f64::INFINITY),
+    ];
+    spec
+}
+
+/// A random point: node states within the bounds, |v| ≤ 20, and T in
+/// [0.08, 0.16], so that an RK4 step lasts 8–16 ms, as in the case study.
+fn random_x(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
+    let mut x = vec![0.0; nlp.n_vars()];
+    for k in 0..=nlp.spec().pieces {
+        x[MultipleShooting::<M>::s(k)..][..M::NS].copy_from_slice(&state(r));
+        if k < nlp.spec().pieces {
+            for i in 0..M::NQ {
+                x[MultipleShooting::<M>::v(k) + i] = r.random_range(-20.0..20.0);
+            }
+        }
+    }
+    x[nlp.t()] = r.random_range(0.08..0.16);
+    x
+}
+
+/// The constraint values `(g, h)` at x.
+fn values(nlp: &mut MultipleShooting<M>, x: &[f64]) -> Vec<f64> {
+    let mut c = vec![0.0; nlp.n_eq() + nlp.n_ineq()];
+    nlp.constraints(x, &mut c, None);
+    c
+}
+
+/// The constraint Jacobian at x, dense (rows × variables, row-major).
+fn dense_jacobian(nlp: &mut MultipleShooting<M>, x: &[f64]) -> Vec<f64> {
+    let (m, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
+    let structure = nlp.jacobian_structure();
+    let mut entries = vec![0.0; structure.len()];
+    nlp.constraints(x, &mut vec![0.0; m], Some(&mut entries));
+    let mut jac = vec![0.0; m * n];
+    for (&(i, j), e) in structure.iter().zip(entries) {
+        jac[i * n + j] += e;
+    }
+    jac
+}
+
+/// Rows: the pieces at the interior nodes, and after each inner step the
+/// pieces and one row per finite side of every θ, θ̇, u bound.
+#[test]
+fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
+    let mut m = M::default();
+    let spec = spec(&mut m);
+    let finite_sides = (spec.theta.iter().chain(&spec.theta_dot).chain(&spec.u))
+        .flat_map(|&(lo, hi)| [lo, hi])
+        .filter(|b| b.is_finite())
+        .count();
+    assert_eq!(finite_sides, 6 + 3 + 6);
+    let nc = M::CONSTRAINTS.len();
+    let (n, steps) = (spec.pieces, spec.steps_per_piece);
+    let nlp = MultipleShooting::new(&m, spec);
+    assert_eq!(
+        nlp.n_ineq(),
+        (n - 1) * nc + n * (steps - 1) * (nc + finite_sides)
+    );
+}
+
+/// Each entry to 1e-6 of its row's largest (rounding in the model's
+/// world-frame terms makes exact zeros differ by ~1e-6 of the row).
+#[test]
+fn jacobian_matches_central_differences_of_the_constraints() {
+    let mut m = M::default();
+    let spec = spec(&mut m);
+    let mut nlp = MultipleShooting::new(&m, spec);
+    let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
+    let mut r = rng(60);
+    for _ in 0..3 {
+        let x = random_x(&nlp, &mut r);
+        let jac = dense_jacobian(&mut nlp, &x);
+        for j in 0..n {
+            let column =
+                central_difference(|x| values(&mut nlp, x), &x, j, relative_step(&x, j, 1e-6));
+            for i in 0..rows {
+                let (a, fd) = (jac[i * n + j], column[i]);
+                let row_scale = jac[i * n..(i + 1) * n]
+                    .iter()
+                    .fold(1.0_f64, |m, a| m.max(a.abs()));
+                assert!(
+                    (a - fd).abs() <= 1e-6 * row_scale,
+                    "J[{i}][{j}] = {a}, finite difference {fd}"
+                );
+            }
+        }
+    }
+}
+
+/// `Σₑ` of the element Hessians of `L = T + zᵀ(g, h)` against central
+/// differences of `∇L = e_T + Jᵀz`, with multipliers on every row (so that a
+/// dropped path term, of the bounds' gradients or the pieces' Hessians,
+/// shows).
+#[test]
+fn lagrangian_hessian_matches_central_differences_of_its_gradient() {
+    let mut m = M::default();
+    let spec = spec(&mut m);
+    let mut nlp = MultipleShooting::new(&m, spec);
+    let (rows, n, n_eq) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars(), nlp.n_eq());
+    let elements = nlp.elements();
+    let mut r = rng(61);
+    for _ in 0..3 {
+        let x = random_x(&nlp, &mut r);
+        let z: Vec<f64> = (0..rows)
+            .map(|i| {
+                if i < n_eq {
+                    r.random_range(-1.0..1.0)
+                } else {
+                    r.random_range(0.0..1.0)
+                }
+            })
+            .collect();
+        let mut blocks = vec![Vec::new(); elements.len()];
+        assert!(nlp.lagrangian_hessians(&x, &z, &mut blocks));
+        let mut hess = vec![0.0; n * n];
+        for (e, block) in elements.iter().zip(&blocks) {
+            let w = e.vars.len();
+            for (a, &va) in e.vars.iter().enumerate() {
+                for (b, &vb) in e.vars.iter().enumerate() {
+                    hess[va * n + vb] += block[a * w + b];
+                }
+            }
+        }
+        let t = nlp.t();
+        let gradient = |x: &[f64]| {
+            let jac = dense_jacobian(&mut nlp, x);
+            let mut g: Vec<f64> = (0..n)
+                .map(|j| (0..rows).map(|i| z[i] * jac[i * n + j]).sum())
+                .collect();
+            g[t] += 1.0;
+            g
+        };
+        assert_matches_finite_differences(&hess, &x, gradient);
+    }
+}
