@@ -26,12 +26,14 @@ pub struct Series {
     pub markers: Vec<(f64, f64)>,
 }
 
-/// A horizontal reference line (a bound).
+/// A horizontal reference line (a bound), dashed.
 pub struct Level {
-    /// Legend text.
+    /// Legend text (empty: no legend entry, e.g. the second side of a bound).
     pub name: String,
     /// Its height.
     pub y: f64,
+    /// The series it bounds, whose colour it takes (`None`: red).
+    pub series: Option<usize>,
 }
 
 /// A figure: curves against time and horizontal lines.
@@ -144,16 +146,20 @@ where
         .y_label_formatter(&|v| tick(*v))
         .draw()?;
     for level in &figure.levels {
-        let style = LEVEL_COLOR.stroke_width(2);
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(x0, level.y), (x1, level.y)],
-                10,
-                6,
-                style,
-            ))?
-            .label(&level.name)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], style));
+        let color = level
+            .series
+            .map_or(LEVEL_COLOR, |i| COLORS[i % COLORS.len()]);
+        let style = color.stroke_width(2);
+        let line = chart.draw_series(DashedLineSeries::new(
+            [(x0, level.y), (x1, level.y)],
+            10,
+            6,
+            style,
+        ))?;
+        if !level.name.is_empty() {
+            line.label(&level.name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], style));
+        }
     }
     for (i, series) in figure.series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vitrum::Model;
-use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
+use vitrum::ocp::{Excursion, Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
 use vitrum::scenario::{Scenario, ScenarioError};
 use vitrum::sqp::{HessianStrategy, IterationLog, SqpSettings, SqpStatus};
 
@@ -250,7 +250,22 @@ fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
     solution.bounds.get(k).copied()
 }
 
-/// `nominal.json`.
+/// `nominal.json`: the status, `T`, the solver's figures, `nodes` (t, s, v),
+/// and the path constraints on the fine re-simulation (every RK4 step split
+/// in `SUBSTEPS`): `max_<measure>` and `tau` as before, and
+///
+/// ```text
+/// "max_violation_between_nodes": the largest violation below (each in its own unit),
+/// "between_nodes": {
+///   "theta":     [{"min", "max", "lo", "hi", "violation"}, … one per joint],
+///   "theta_dot": [… the same; lo, hi null where unbounded],
+///   "u":         [… the same],
+///   "<measure>": {"max", "bound", "violation"}, … one per constraint (sigma_x, sigma_y)
+/// }
+/// ```
+///
+/// with `violation = max(0, max − hi, lo − min)`. v is piecewise constant:
+/// its bounds hold wherever they hold at the nodes, so it has no entry.
 fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Value {
     let mut out = Map::new();
     out.insert("status".into(), json!(status_name(solution.status)));
@@ -262,14 +277,31 @@ fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Valu
     out.insert("solve_seconds".into(), json!(solve_seconds));
     out.insert("kkt_residual".into(), json!(solution.kkt_residual));
     out.insert("max_defect".into(), json!(solution.max_defect));
-    for (name, value) in M::MEASURES.iter().zip(&solution.max_measures) {
-        out.insert(format!("max_{name}"), json!(value));
+    let between = &solution.between_nodes;
+    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+        out.insert(format!("max_{name}"), json!(e.max));
     }
     out.insert("tau".into(), json!(tau::<M>(solution)));
     out.insert(
         "max_violation_between_nodes".into(),
         json!(solution.max_violation_between_nodes),
     );
+    let ranges = |es: &[Excursion]| -> Vec<Value> {
+        es.iter()
+            .map(|e| json!({"min": e.min, "max": e.max, "lo": e.lo, "hi": e.hi, "violation": e.violation()}))
+            .collect()
+    };
+    let mut kinds = Map::new();
+    kinds.insert("theta".into(), json!(ranges(&between.theta)));
+    kinds.insert("theta_dot".into(), json!(ranges(&between.theta_dot)));
+    kinds.insert("u".into(), json!(ranges(&between.u)));
+    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+        kinds.insert(
+            (*name).into(),
+            json!({"max": e.max, "bound": e.hi, "violation": e.violation()}),
+        );
+    }
+    out.insert("between_nodes".into(), Value::Object(kinds));
     out.insert(
         "nodes".into(),
         json!({"t": solution.node_t, "s": tidy(&solution.node_s), "v": tidy(&solution.node_v)}),
@@ -328,33 +360,36 @@ fn pretty(name: &str) -> String {
     }
 }
 
-/// The figures `(file stem, figure)`: θ(t), u(t), and the constraints'
-/// quantities against their bounds.
+/// The figures `(file stem, figure)`: θ(t) and u(t) against their bounds
+/// (dashed, in each joint's colour), and the constraints' quantities against
+/// theirs.
 fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static str, Figure)> {
     let nq = M::NQ;
     let fine = &solution.fine;
+    let between = &solution.between_nodes;
     let nodes = || solution.node_t.iter().zip(&solution.node_s);
-    let state = |caption: &str, y_label: &str, symbol: &str, offset: usize| Figure {
-        caption: caption.to_owned(),
-        x_label: "t (s)".into(),
-        y_label: y_label.to_owned(),
-        series: (0..nq)
-            .map(|i| Series {
-                name: format!("{symbol}{}", i + 1),
-                points: fine
-                    .t
-                    .iter()
-                    .zip(&fine.s)
-                    .map(|(&t, s)| (t, s[offset + i]))
-                    .collect(),
-                markers: nodes().map(|(&t, s)| (t, s[offset + i])).collect(),
-            })
-            .collect(),
-        levels: Vec::new(),
-        marker_label: Some("shooting nodes".into()),
-    };
-    let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0);
-    let torque = state("Joint torques u(t)", "u (N·m)", "u", 2 * nq);
+    let state =
+        |caption: &str, y_label: &str, symbol: &str, offset: usize, bounds: &[Excursion]| Figure {
+            caption: caption.to_owned(),
+            x_label: "t (s)".into(),
+            y_label: y_label.to_owned(),
+            series: (0..nq)
+                .map(|i| Series {
+                    name: format!("{symbol}{}", i + 1),
+                    points: fine
+                        .t
+                        .iter()
+                        .zip(&fine.s)
+                        .map(|(&t, s)| (t, s[offset + i]))
+                        .collect(),
+                    markers: nodes().map(|(&t, s)| (t, s[offset + i])).collect(),
+                })
+                .collect(),
+            levels: bound_levels(symbol, bounds),
+            marker_label: Some("shooting nodes".into()),
+        };
+    let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0, &between.theta);
+    let torque = state("Joint torques u(t)", "u (N·m)", "u", 2 * nq, &between.u);
 
     // Strains in kPa when the bounds are of that size (σ in Pa).
     let large = solution.bounds.iter().any(|b| b.abs() >= 1e3);
@@ -402,6 +437,7 @@ fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static 
         levels.push(Level {
             name: format!("{symbol} = {}{unit}", short(scale * bound)),
             y: scale * bound,
+            series: None,
         });
     }
     let names: Vec<String> = M::MEASURES.iter().map(|m| pretty(m)).collect();
@@ -436,6 +472,23 @@ fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static 
     ]
 }
 
+/// The finite bounds of each `{symbol}ᵢ`, one legend entry per coordinate.
+fn bound_levels(symbol: &str, bounds: &[Excursion]) -> Vec<Level> {
+    let mut levels = Vec::new();
+    for (i, e) in bounds.iter().enumerate() {
+        let name = format!("{symbol}{} ∈ [{}, {}]", i + 1, short(e.lo), short(e.hi));
+        let sides = [e.lo, e.hi].into_iter().filter(|y| y.is_finite());
+        for (k, y) in sides.enumerate() {
+            levels.push(Level {
+                name: if k == 0 { name.clone() } else { String::new() },
+                y,
+                series: Some(i),
+            });
+        }
+    }
+    levels
+}
+
 /// A number with at most 4 significant digits, without trailing zeros.
 fn short(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -462,19 +515,49 @@ fn print_summary<M: Model>(solution: &NominalSolution, solve_seconds: f64, writt
         "T = {:.6} s, {} iterations in {solve_seconds:.2} s, KKT residual {:.2e}, max defect {:.2e}",
         solution.time, solution.iterations, solution.kkt_residual, solution.max_defect
     );
+    let between = &solution.between_nodes;
     let maxima: Vec<String> = M::MEASURES
         .iter()
-        .zip(&solution.max_measures)
-        .map(|(name, value)| format!("max {} = {}", pretty(name), short(*value)))
+        .zip(&between.measures)
+        .map(|(name, e)| format!("max {} = {}", pretty(name), short(e.max)))
         .collect();
     let tau = tau::<M>(solution).map_or_else(|| "-".to_owned(), short);
-    println!(
-        "{}; τ = {tau}; violation between nodes {:.3e}",
-        maxima.join(", "),
-        solution.max_violation_between_nodes
-    );
+    println!("{}; τ = {tau}", maxima.join(", "));
+    println!("violation between nodes: {}", violations::<M>(solution));
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("wrote {}", files.join(", "));
+}
+
+/// The largest between-node violation of each kind of path constraint, with
+/// the coordinate that reaches it: `θ 0.1608 rad (θ3), u 0 N·m, σx 8944, σy 0`
+/// (θ̇ only where bounded).
+fn violations<M: Model>(solution: &NominalSolution) -> String {
+    let between = &solution.between_nodes;
+    let worst = |symbol: &str, unit: &str, es: &[Excursion]| {
+        let (i, v) =
+            (es.iter().map(Excursion::violation).enumerate()).fold((0, 0.0), |best, (i, v)| {
+                if v > best.1 { (i, v) } else { best }
+            });
+        let at = if v > 0.0 {
+            format!(" ({symbol}{})", i + 1)
+        } else {
+            String::new()
+        };
+        format!("{symbol} {}{unit}{at}", short(v))
+    };
+    let mut parts = vec![worst("θ", " rad", &between.theta)];
+    if between
+        .theta_dot
+        .iter()
+        .any(|e| e.lo.is_finite() || e.hi.is_finite())
+    {
+        parts.push(worst("θ̇", " rad/s", &between.theta_dot));
+    }
+    parts.push(worst("u", " N·m", &between.u));
+    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+        parts.push(format!("{} {}", pretty(name), short(e.violation())));
+    }
+    parts.join(", ")
 }
 
 #[cfg(test)]

@@ -129,10 +129,13 @@ fn nominal_writes_json_csv_and_figures() {
         "max_sigma_y",
         "tau",
         "max_violation_between_nodes",
+        "between_nodes",
         "nodes",
     ] {
         assert!(v.get(key).is_some(), "missing `{key}` in {v}");
     }
+    check_between_nodes(&v);
+    assert!(stdout.contains("violation between nodes: θ "), "{stdout}");
     let status = v["status"].as_str().unwrap();
     assert!(
         ["solved", "infeasible", "max-iterations", "numerical-error"].contains(&status),
@@ -214,6 +217,55 @@ fn nominal_writes_json_csv_and_figures() {
     );
     assert!(!refused.join("nominal.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The `between_nodes` breakdown of a `nominal.json`: per joint θ, θ̇ and u
+/// `{min, max, lo, hi, violation}` with `violation = max(0, max − hi, lo −
+/// min)` (θ̇ unbounded here: null bounds), per measure `{max, bound,
+/// violation}` agreeing with `max_<measure>` and `tau`; and
+/// `max_violation_between_nodes` the largest of them all.
+fn check_between_nodes(v: &Value) {
+    let between = &v["between_nodes"];
+    let mut largest: f64 = 0.0;
+    for kind in ["theta", "theta_dot", "u"] {
+        let joints = between[kind]
+            .as_array()
+            .unwrap_or_else(|| panic!("{kind}: {between}"));
+        assert_eq!(joints.len(), 3, "{kind}");
+        for e in joints {
+            let f = |key: &str| e[key].as_f64();
+            let (min, max, violation) = (
+                f("min").unwrap(),
+                f("max").unwrap(),
+                f("violation").unwrap(),
+            );
+            assert!(min <= max, "{kind}: {e}");
+            let (lo, hi) = (
+                f("lo").unwrap_or(f64::NEG_INFINITY),
+                f("hi").unwrap_or(f64::INFINITY),
+            );
+            if kind == "theta_dot" {
+                assert!(e["lo"].is_null() && e["hi"].is_null(), "{e}");
+            }
+            assert_eq!(violation, (max - hi).max(lo - min).max(0.0), "{kind}: {e}");
+            largest = largest.max(violation);
+        }
+    }
+    assert_eq!(between["theta"][2]["hi"].as_f64(), Some(2.88));
+    assert_eq!(between["u"][2]["lo"].as_f64(), Some(-1.0));
+    for name in ["sigma_x", "sigma_y"] {
+        let e = &between[name];
+        let (max, bound, violation) = (
+            e["max"].as_f64().unwrap(),
+            e["bound"].as_f64().unwrap(),
+            e["violation"].as_f64().unwrap(),
+        );
+        assert_eq!(Some(max), v[format!("max_{name}")].as_f64(), "{name}");
+        assert_eq!(Some(bound), v["tau"].as_f64(), "{name}");
+        assert_eq!(violation, (max - bound).max(0.0), "{name}");
+        largest = largest.max(violation);
+    }
+    assert_eq!(v["max_violation_between_nodes"].as_f64(), Some(largest));
 }
 
 #[test]

@@ -4,12 +4,15 @@ mod common;
 
 use common::workspace_file;
 use vitrum::Model;
-use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
+use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, resimulate, solve_nominal};
+use vitrum::rk4::Rk4;
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::YoubotGlass;
 
-/// The model and the OCP of the built-in scenario.
+/// The model and the OCP of the built-in scenario. The IPOPT references
+/// impose the path constraints at the nodes only, so every comparison with
+/// them sets [`PathConstraints::Nodes`].
 fn case_study() -> (YoubotGlass, OcpSpec) {
     let mut m = YoubotGlass::default();
     let scenario =
@@ -89,9 +92,9 @@ fn assert_at_ipopts_kkt_point(sol: &NominalSolution, variant: &str, context: &st
         .as_f64()
         .unwrap();
     assert!(
-        (sol.max_measures[0] - between).abs() <= 1e-5 * between,
+        (sol.between_nodes.measures[0].max - between).abs() <= 1e-5 * between,
         "{context}, {variant}: max σx between nodes {}, IPOPT's re-simulation {between}",
-        sol.max_measures[0]
+        sol.between_nodes.measures[0].max
     );
 }
 
@@ -165,9 +168,9 @@ fn unstrained_solve_converges() {
     check_nodes(&sol);
     // Without the strain constraint the plate is strained far above τ.
     assert!(
-        sol.max_measures[0] > 1.3 * sol.bounds[0],
+        sol.between_nodes.measures[0].max > 1.3 * sol.bounds[0],
         "σx max {}",
-        sol.max_measures[0]
+        sol.between_nodes.measures[0].max
     );
     assert_near_ipopt(&sol, "b", "default guess");
 }
@@ -210,6 +213,7 @@ fn converges_from_initial_times_far_from_the_optimum() {
 #[test]
 fn a_time_bound_below_the_minimum_time_is_reported_infeasible() {
     let (m, mut spec) = case_study();
+    spec.path_constraints = PathConstraints::Nodes;
     spec.time = (0.05, 0.6);
     spec.initial_time = 0.5;
     let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
@@ -218,19 +222,58 @@ fn a_time_bound_below_the_minimum_time_is_reported_infeasible() {
     assert!(sol.max_defect > 1e-2, "defect {}", sol.max_defect);
 }
 
-/// With the strain also imposed after every RK4 step (`path_constraints =
-/// "steps"`), the plate is safe between the nodes up to what the finer
-/// re-simulation grid sees: measured 30 Pa above τ (0.07 %), against 8.9 kPa
-/// (20 %) with the strain at the nodes only.
+/// With the constraints at the nodes only, θ₃ of the optimum leaves its
+/// bound 2.88 rad between the nodes. The report must say so, and agree with
+/// an independent re-simulation of IPOPT's solution at the same KKT point
+/// (the same fine grid: 10 RK4 substeps per integrator step).
 #[test]
-fn strain_at_every_rk4_step_keeps_the_plate_safe_between_nodes() {
+fn node_only_constraints_report_the_theta_excursion_between_nodes() {
+    let (m, sol) = solve(PathConstraints::Nodes);
+    check_nodes(&sol);
+    assert_at_ipopts_kkt_point(&sol, "a", "default guess");
+    let theta3 = sol.between_nodes.theta[2];
+    assert_eq!((theta3.lo, theta3.hi), (-2.88, 2.88));
+    assert!(theta3.max > 2.88 + 0.1, "max θ₃ = {}", theta3.max);
+    assert_eq!(theta3.violation(), theta3.max - 2.88);
+    assert!(sol.max_violation_between_nodes >= theta3.violation());
+
+    let r = &ipopt_reference()["a"];
+    let rows = |key: &str| -> Vec<Vec<f64>> { serde_json::from_value(r[key].clone()).unwrap() };
+    let (s, v, time) = (rows("s"), rows("v"), r["T_star"].as_f64().unwrap());
+    let fine = Rk4 {
+        steps: 100,
+        h: 1.0 / 1000.0,
+    };
+    let theirs = resimulate(&m, &fine, &s[0], &v, time);
+    let max = theirs
+        .s
+        .iter()
+        .map(|x| x[2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (theta3.max - max).abs() <= 1e-5,
+        "max θ₃ {} against {max} on IPOPT's solution",
+        theta3.max
+    );
+}
+
+/// With every path constraint also imposed after every RK4 step, the fine re-simulation keeps θ and u within their
+/// bounds and the strain below τ, up to what the RK4 grid misses between
+/// its steps (a peak between two steps; bench/README.md reports the
+/// measured excess): 2e-4 rad, 2e-4 N·m, 3e-3 τ. The price in T is small:
+/// within 0.5 % of the node-only optimum.
+#[test]
+fn every_path_constraint_at_every_rk4_step_holds_between_nodes() {
     let (_, sol) = solve(PathConstraints::Steps);
     check_nodes(&sol);
-    let tau = sol.bounds[0];
-    assert!(
-        sol.max_violation_between_nodes <= 2e-3 * tau,
-        "between-node violation {} Pa (τ = {tau})",
-        sol.max_violation_between_nodes
-    );
-    assert_near_ipopt(&sol, "a", "strain at every step");
+    let between = &sol.between_nodes;
+    for (kind, es) in [("θ", &between.theta), ("u", &between.u)] {
+        for (i, e) in es.iter().enumerate() {
+            assert!(e.violation() <= 2e-4, "{kind}{}: {e:?}", i + 1);
+        }
+    }
+    for (name, e) in YoubotGlass::MEASURES.iter().zip(&between.measures) {
+        assert!(e.violation() <= 3e-3 * e.hi, "{name}: {e:?}");
+    }
+    assert_near_ipopt(&sol, "a", "every path constraint at every step");
 }

@@ -1,6 +1,6 @@
 //! Solving the nominal OCP, and checking the solution between the nodes.
 
-use super::problem::{Guess, OcpSpec};
+use super::problem::{Bound, Guess, OcpSpec};
 use super::transcription::MultipleShooting;
 use crate::Model;
 use crate::rk4::{Rk4, Rk4Work};
@@ -42,10 +42,91 @@ pub struct NominalSolution {
     pub bounds: Vec<f64>,
     /// The solution re-simulated finely.
     pub fine: Trajectory,
-    /// Per constraint: the largest value of its quantity on `fine`.
-    pub max_measures: Vec<f64>,
-    /// `max(0, max over fine and constraints of quantity − bound)`.
+    /// Every path constraint on `fine`.
+    pub between_nodes: BetweenNodes,
+    /// The largest violation on `fine` of any path constraint
+    /// ([`BetweenNodes::max_violation`]).
     pub max_violation_between_nodes: f64,
+}
+
+/// The range of one quantity on a trajectory against its bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Excursion {
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Lower bound (−∞ for none).
+    pub lo: f64,
+    /// Upper bound (∞ for none).
+    pub hi: f64,
+}
+
+impl Excursion {
+    /// The range of `values` against `[lo, hi]`.
+    pub fn of(values: impl Iterator<Item = f64>, (lo, hi): Bound) -> Self {
+        let (min, max) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        Excursion { min, max, lo, hi }
+    }
+
+    /// How far the range leaves the bounds: `max(0, max − hi, lo − min)`.
+    pub fn violation(&self) -> f64 {
+        (self.max - self.hi).max(self.lo - self.min).max(0.0)
+    }
+}
+
+/// Every path constraint on a (finely sampled) trajectory, per kind. v is
+/// piecewise constant, so its bounds hold between the nodes if they hold at
+/// them, and it has no entry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BetweenNodes {
+    /// Each θᵢ against its bounds (NQ).
+    pub theta: Vec<Excursion>,
+    /// Each θ̇ᵢ against its bounds (NQ; ±∞ where unbounded, never violated).
+    pub theta_dot: Vec<Excursion>,
+    /// Each uᵢ against its bounds (NQ).
+    pub u: Vec<Excursion>,
+    /// Each constraint's quantity (`M::MEASURES` order, e.g. |σx|) against
+    /// `[−∞, its bound]`.
+    pub measures: Vec<Excursion>,
+}
+
+impl BetweenNodes {
+    /// The path constraints of `spec` on `traj`; `bounds` are the model's
+    /// constraint bounds (`M::MEASURES` order).
+    pub fn of(traj: &Trajectory, spec: &OcpSpec, bounds: &[f64]) -> Self {
+        let nq = spec.theta.len();
+        let state = |offset: usize, bounds: &[Bound]| -> Vec<Excursion> {
+            (0..nq)
+                .map(|i| Excursion::of(traj.s.iter().map(|s| s[offset + i]), bounds[i]))
+                .collect()
+        };
+        BetweenNodes {
+            theta: state(0, &spec.theta),
+            theta_dot: state(nq, &spec.theta_dot),
+            u: state(2 * nq, &spec.u),
+            measures: (bounds.iter().enumerate())
+                .map(|(c, &b)| {
+                    let values = traj.measures.iter().map(|m| m[c]);
+                    Excursion::of(values, (f64::NEG_INFINITY, b))
+                })
+                .collect(),
+        }
+    }
+
+    /// The largest violation of any path constraint, each in its own unit
+    /// (rad, rad/s, N·m, the measure's): zero exactly when all hold; the
+    /// entries say which and by how much.
+    pub fn max_violation(&self) -> f64 {
+        (self.theta.iter())
+            .chain(&self.theta_dot)
+            .chain(&self.u)
+            .chain(&self.measures)
+            .map(Excursion::violation)
+            .fold(0.0, f64::max)
+    }
 }
 
 /// Solves the nominal OCP, from `guess` if given, and re-simulates the
@@ -82,19 +163,7 @@ pub fn solve_nominal<M: Model>(
         h: nlp.rk4().h / substeps as f64,
     };
     let fine = resimulate(model, &fine_rk4, &node_s[0], &node_v, time);
-    let max_measures: Vec<f64> = (0..M::MEASURES.len())
-        .map(|c| {
-            fine.measures
-                .iter()
-                .map(|m| m[c])
-                .fold(f64::NEG_INFINITY, f64::max)
-        })
-        .collect();
-    let max_violation_between_nodes = max_measures
-        .iter()
-        .zip(&bounds)
-        .map(|(m, b)| m - b)
-        .fold(0.0, f64::max);
+    let between_nodes = BetweenNodes::of(&fine, &spec, &bounds);
     NominalSolution {
         status: result.status,
         message: result.message,
@@ -107,8 +176,8 @@ pub fn solve_nominal<M: Model>(
         node_v,
         bounds,
         fine,
-        max_measures,
-        max_violation_between_nodes,
+        max_violation_between_nodes: between_nodes.max_violation(),
+        between_nodes,
     }
 }
 
