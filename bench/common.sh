@@ -8,7 +8,10 @@ bench_python() {
   echo "$venv/bin/python"
 }
 
-# The case-study scenario with `initial_time = $1`, written to $2.
-scenario_with_initial_time() {
-  sed "s/^initial_time = .*/initial_time = $1/" models/youbot_glass.toml > "$2"
+# The case-study scenario as the IPOPT reference transcribes it — path
+# constraints at the nodes only — with `initial_time = $1` (if not empty),
+# written to $2.
+ipopt_scenario() {
+  sed -e 's/^path_constraints = .*/path_constraints = "nodes"/' \
+    ${1:+-e "s/^initial_time = .*/initial_time = $1/"} models/youbot_glass.toml > "$2"
 }

@@ -34,11 +34,8 @@ vitrum="$CARGO_TARGET_DIR/release/vitrum"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-scenario=models/youbot_glass.toml
-if [ -n "$t0" ]; then
-  scenario_with_initial_time "$t0" "$out/scenario.toml"
-  scenario="$out/scenario.toml"
-fi
+scenario="$out/scenario.toml"
+ipopt_scenario "$t0" "$scenario"
 
 # Vitrum: median solve_seconds of `vitrum nominal` over the repetitions.
 vitrum_median() {

@@ -31,7 +31,7 @@ trap 'rm -rf "$work"' EXIT
 for variant in a b; do
   flag=""; [ "$variant" = b ] && flag="--no-strain"
   for t0 in "${starts[@]}"; do
-    scenario_with_initial_time "$t0" "$work/scenario.toml"
+    ipopt_scenario "$t0" "$work/scenario.toml"
     rm -f "$work/out/nominal.json"  # a run that writes nothing must not report the last one
     "$vitrum" nominal --scenario "$work/scenario.toml" $flag --out "$work/out" >/dev/null 2>&1 || true
     [ -f "$work/out/nominal.json" ] || { echo "vitrum nominal wrote nothing for T0 = $t0" >&2; exit 1; }

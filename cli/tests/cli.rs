@@ -268,6 +268,33 @@ fn check_between_nodes(v: &Value) {
     assert_eq!(v["max_violation_between_nodes"].as_f64(), Some(largest));
 }
 
+/// The default run (the README's first command) imposes every path
+/// constraint after every RK4 step, and its report shows them holding between
+/// the nodes up to what the RK4 grid misses between steps (the tolerances
+/// of `tests/tests/youbot_nominal.rs`).
+#[test]
+fn nominal_by_default_holds_every_path_constraint_between_nodes() {
+    let dir = temp_dir("nominal-default");
+    let (ok, stdout, stderr) = vitrum(&["nominal", "--out", dir.to_str().unwrap()]);
+    assert!(ok, "vitrum nominal failed: {stderr}");
+    assert!(
+        stderr.contains("path constraints: at every RK4 step"),
+        "{stderr}"
+    );
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap()).unwrap();
+    assert_eq!(v["status"], "solved", "{stdout}");
+    check_between_nodes(&v);
+    for kind in ["theta", "u"] {
+        for e in v["between_nodes"][kind].as_array().unwrap() {
+            assert!(e["violation"].as_f64().unwrap() <= 2e-4, "{kind}: {e}");
+        }
+    }
+    let sigma = v["between_nodes"]["sigma_x"]["violation"].as_f64().unwrap();
+    assert!(sigma <= 3e-3 * 45e3, "σx violation {sigma}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn nominal_refuses_an_unknown_hessian_strategy() {
     let (ok, _, stderr) = vitrum(&["nominal", "--hessian", "newton"]);

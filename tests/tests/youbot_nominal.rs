@@ -10,7 +10,8 @@ use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::YoubotGlass;
 
-/// The model and the OCP of the built-in scenario. The IPOPT references
+/// The model and the OCP of the built-in scenario (every path constraint at
+/// every RK4 step). The IPOPT references
 /// impose the path constraints at the nodes only, so every comparison with
 /// them sets [`PathConstraints::Nodes`].
 fn case_study() -> (YoubotGlass, OcpSpec) {
@@ -257,7 +258,8 @@ fn node_only_constraints_report_the_theta_excursion_between_nodes() {
     );
 }
 
-/// With every path constraint also imposed after every RK4 step, the fine re-simulation keeps θ and u within their
+/// With every path constraint also imposed after every RK4 step (the
+/// scenario's default), the fine re-simulation keeps θ and u within their
 /// bounds and the strain below τ, up to what the RK4 grid misses between
 /// its steps (a peak between two steps; bench/README.md reports the
 /// measured excess): 2e-4 rad, 2e-4 N·m, 3e-3 τ. The price in T is small:
