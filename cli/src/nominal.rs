@@ -26,7 +26,8 @@ pub struct NominalArgs {
     /// The scenario file (TOML); default: the built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Drop the path (strain) constraints.
+    /// Drop the strain constraints (`path_constraints = off`: the θ, θ̇, u
+    /// bounds then hold at the nodes only).
     #[arg(long)]
     no_strain: bool,
     /// Directory for nominal.json, nominal_trajectory.csv and the figures.
