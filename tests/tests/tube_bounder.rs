@@ -27,7 +27,7 @@ const QW: [f64; NW * NW] = [0.25, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0, 0.25];
 /// (θ̇), 0.5–1.1 N·m (u) and C a random correlation matrix (orientation).
 fn tube(r: &mut ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
     let mut q = vec![0.0; NS];
-    let mut d = vec![0.0; NS];
+    let mut d = [0.0; NS];
     for i in 0..3 {
         q[i] = r.random_range(THETA[i].0..THETA[i].1);
         q[3 + i] = r.random_range(-3.0..3.0);

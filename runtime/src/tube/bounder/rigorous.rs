@@ -191,7 +191,7 @@ fn radius_bound(r: &DMatrix<f64>) -> f64 {
     let top = eig.eigenvalues.imax();
     let v = eig.eigenvectors.column(top).abs();
     let floor = PERRON_FLOOR * v.max();
-    if !(floor > 0.0) {
+    if floor.is_nan() || floor <= 0.0 {
         return frobenius;
     }
     let x = v.map(|e| e.max(floor));

@@ -287,7 +287,7 @@ fn omega_contains_the_box_with_least_trace() {
         let n = b.len();
         let omega = Bounder::interval(0).omega(&b);
         let corner: f64 = (0..m).map(|i| b[i] * b[i] / omega[i * n + i]).sum();
-        assert!(corner <= 1.0 && corner >= 1.0 - 1e-12, "corner {corner}");
+        assert!((1.0 - 1e-12..=1.0).contains(&corner), "corner {corner}");
         assert_eq!(omega[n * n - 1], 0.0);
         let off_diagonal = (0..n * n)
             .filter(|k| k % (n + 1) != 0)
