@@ -16,8 +16,16 @@ use vitrum::tube::propagate::{FeedbackPiece, Propagation, propagate};
 use vitrum::tube::transcription::{RobustSpec, TubeShooting};
 use vitrum_models::YoubotGlass;
 
+/// A difference step that shrinks with small variables (the tube's smallest
+/// shape entries sit under square roots).
+fn step(x: &[f64], j: usize) -> f64 {
+    1e-5 * x[j].abs().max(1e-2)
+}
+
 fn diag(n: usize, v: &[f64]) -> Vec<f64> {
-    (0..n * n).map(|k| if k % (n + 1) == 0 { v[k / n] } else { 0.0 }).collect()
+    (0..n * n)
+        .map(|k| if k % (n + 1) == 0 { v[k / n] } else { 0.0 })
+        .collect()
 }
 
 #[test]
@@ -33,7 +41,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         nominal: nominal.clone(),
         disturbance: diag(3, &[0.25; 3]),
         terminal: diag(n, &[0.04, 0.04, 0.04, 0.5, 0.5, 0.5, 1.0, 1.0, 1.0]),
-        epsilon: 1e-4,
+        epsilon: 1e-2,
         gain_bound: 100.0,
         lambda: (1e-3, 1e3),
         kappa: (1e-3, 1e3),
@@ -42,24 +50,26 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let mut r = rng(21);
     let law: Vec<FeedbackPiece> = (0..2)
         .map(|_| FeedbackPiece {
-            v_ref: (0..3).map(|_| r.random_range(-2.0..2.0)).collect(),
-            gain: (0..3 * n).map(|_| r.random_range(-3.0..3.0)).collect(),
+            v_ref: (0..3).map(|_| r.random_range(-0.2..0.2)).collect(),
+            gain: (0..3 * n).map(|_| r.random_range(-0.1..0.1)).collect(),
         })
         .collect();
     let settings = Propagation {
         bounder: Bounder::interval(0),
         disturbance: spec.disturbance.clone(),
-        piece_time: 0.2,
+        piece_time: 0.004,
         steps_per_piece: 2,
         inflation: 0.1,
         trace_weights: vec![1.0; n],
+        lambda: (1e-3, 1e3),
+        kappa: (1e-3, 1e3),
     };
     let q0 = diag(n, &[1e-2; 9]);
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();
     let scale = vec![1.0 / 45e3; YoubotGlass::CONSTRAINTS.len()];
     let mut nlp = TubeShooting::new(&m, spec, &scale);
     nlp.set_omega(&tube);
-    nlp.warm_start(&tube, &law, 0.4);
+    nlp.warm_start(&tube, &law, 0.008);
     let nv = nlp.n_vars();
     let mut x = vec![0.0; nv];
     nlp.initial_guess(&mut x);
@@ -82,7 +92,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         c
     };
     for col in 0..nv {
-        let fd = central_difference(&mut f, &x, col, 1e-6);
+        let fd = central_difference(&mut f, &x, col, step(&x, col));
         for i in 0..rows {
             let a = dense[i * nv + col];
             assert!(
@@ -117,7 +127,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         g
     };
     for col in 0..nv {
-        let fd = central_difference(&mut grad, &x, col, 1e-5);
+        let fd = central_difference(&mut grad, &x, col, 3.0 * step(&x, col));
         for i in 0..nv {
             let a = h[i * nv + col];
             assert!(

@@ -41,7 +41,7 @@ pub struct RobustSpec {
     pub epsilon: f64,
     /// Bound on each scaled gain entry `|K̃ᵢⱼ|`.
     pub gain_bound: f64,
-    /// Bounds of λ and of κ.
+    /// Bounds of λ.
     pub lambda: Bound,
     /// Bounds of κ.
     pub kappa: Bound,
@@ -159,17 +159,17 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     pub fn set_omega(&mut self, tube: &Tube) {
         let (n, steps) = (self.layout.ns, self.steps());
         assert_eq!(tube.omega_n.len(), self.pieces() * steps, "one Ω per step");
-        let scale_c = |c: &[f64]| c.to_vec();
         for k in 0..self.pieces() {
             for j in 0..steps {
                 self.omega_n[k][j].copy_from_slice(&tube.omega_n[k * steps + j][..n * n]);
             }
             for j in 0..=steps {
                 let step = (k * steps + j).min(tube.omega_c.len() - 1);
-                self.omega_c[k][j] = scale_c(&tube.omega_c[step]);
+                self.omega_c[k][j].clone_from(&tube.omega_c[step]);
             }
         }
-        self.omega_c_final = scale_c(tube.omega_c.last().expect("a tube with steps"));
+        self.omega_c_final
+            .clone_from(tube.omega_c.last().expect("a tube with steps"));
     }
 
     /// Starts the solver from `tube` under `law` with final time `time`.
@@ -488,7 +488,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
             &mut values[first..first + ns_rows],
             want.then_some(&mut grads[..ns_rows * nt]),
         );
-        if let Some(jac) = jacobian.as_deref_mut() {
+        if let Some(jac) = jacobian {
             let mut e = ineq_first + self.pieces() * piece_entries;
             for q in 0..ns_rows {
                 jac[e..e + nx].copy_from_slice(&grads[q * nt..q * nt + nx]);
