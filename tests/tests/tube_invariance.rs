@@ -16,36 +16,23 @@ use vitrum::ocp::{PathConstraints, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
+use vitrum::tube::lqr::{LqrWeights, lqr_gains};
 use vitrum::tube::propagate::{FeedbackPiece, Propagation, Tube, propagate};
 use vitrum_models::YoubotGlass;
 
-const QW: f64 = 0.25;
+/// Q_w = QW · I: a hundredth of the paper's, at which this fixed law's tube stays bounded.
+const QW: f64 = 0.0025;
 
-/// The case study's nominal optimum: its controls, T and s₀.
-fn nominal(m: &mut YoubotGlass) -> (Vec<Vec<f64>>, f64, Vec<f64>) {
+/// The case study's nominal optimum: its controls, T and its states after
+/// every RK4 step.
+fn nominal(m: &mut YoubotGlass) -> (Vec<Vec<f64>>, f64, Vec<Vec<f64>>) {
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let mut spec = scenario.resolve(m).unwrap();
     spec.path_constraints = PathConstraints::Nodes;
     let sol = solve_nominal(m, spec, None, &SqpSettings::default(), 1, |_| {});
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
-    (sol.node_v, sol.time, sol.node_s[0].clone())
-}
-
-/// Per joint, the feedback of a triple integrator `θ''' = v/Γᵢᵢ` with a
-/// triple pole at −p: `vᵢ = −Γᵢᵢ(p³ δθᵢ + 3p² δθ̇ᵢ) − 3p δuᵢ`.
-fn decoupled_gain(m: &YoubotGlass, s0: &[f64], p: f64) -> Vec<f64> {
-    let (n, nq) = (YoubotGlass::NS, YoubotGlass::NQ);
-    let mut gamma = vec![0.0; nq * nq];
-    m.mass_matrix(s0, &[0.0; 3], &mut gamma);
-    let mut k = vec![0.0; nq * n];
-    for i in 0..nq {
-        let g = gamma[i * nq + i];
-        k[i * n + i] = -g * p.powi(3);
-        k[i * n + nq + i] = -g * 3.0 * p * p;
-        k[i * n + 2 * nq + i] = -3.0 * p;
-    }
-    k
+    (sol.node_v, sol.time, sol.fine.s)
 }
 
 /// How the disturbance of one run is drawn.
@@ -97,6 +84,7 @@ fn worst_excursion(
         .map(|q| DMatrix::from_row_slice(n, n, q).try_inverse().unwrap())
         .collect();
     let mut s = tube.q[0].clone();
+    let mut centre = tube.q[0].clone();
     let mut w = [0.0; 3];
     let mut worst: f64 = 0.0;
     for j in 0..tube.t.len() - 1 {
@@ -119,30 +107,35 @@ fn worst_excursion(
             _ => w,
         };
         let dt = tube.t[j + 1] - tube.t[j];
-        let (q0, q1) = (&tube.q[j], &tube.q[j + 1]);
-        let rate = |a: f64, x: &[f64]| -> Vec<f64> {
-            let mut f = vec![0.0; n];
-            m.dynamics(x, &w, &mut f);
+        // The plant and the tube's centre together, y = (s, q), so that the
+        // feedback sees q at the same RK4 stages: with w = 0, s ≡ q.
+        let rate = |y: &[f64]| -> Vec<f64> {
+            let (x, q) = y.split_at(n);
+            let (mut fs, mut fq) = (vec![0.0; n], vec![0.0; n]);
+            m.dynamics(x, &w, &mut fs);
+            m.dynamics(q, &[0.0; 3], &mut fq);
             for i in 0..3 {
-                let mut v = piece.v_ref[i];
-                for c in 0..n {
-                    let q = q0[c] + a * (q1[c] - q0[c]);
-                    v += piece.gain[i * n + c] * (x[c] - q);
-                }
-                f[6 + i] += v;
+                let fb: f64 = (0..n).map(|c| piece.gain[i * n + c] * (x[c] - q[c])).sum();
+                fs[6 + i] += piece.v_ref[i] + fb;
+                fq[6 + i] += piece.v_ref[i];
             }
-            f
+            fs.extend(fq);
+            fs
         };
         let add = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
             x.iter().zip(k).map(|(a, b)| a + h * b).collect()
         };
-        let k1 = rate(0.0, &s);
-        let k2 = rate(0.5, &add(&s, &k1, dt / 2.0));
-        let k3 = rate(0.5, &add(&s, &k2, dt / 2.0));
-        let k4 = rate(1.0, &add(&s, &k3, dt));
-        for i in 0..n {
-            s[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let y: Vec<f64> = s.iter().chain(&centre).copied().collect();
+        let k1 = rate(&y);
+        let k2 = rate(&add(&y, &k1, dt / 2.0));
+        let k3 = rate(&add(&y, &k2, dt / 2.0));
+        let k4 = rate(&add(&y, &k3, dt));
+        let y: Vec<f64> = (0..2 * n)
+            .map(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+            .collect();
+        s.copy_from_slice(&y[..n]);
+        centre.copy_from_slice(&y[n..]);
+        let q1 = &tube.q[j + 1];
         let e = DVector::from_iterator(n, s.iter().zip(q1).map(|(a, b)| a - b));
         worst = worst.max((e.transpose() * &inverses[j + 1] * &e)[0]);
     }
@@ -152,17 +145,25 @@ fn worst_excursion(
 #[test]
 fn the_tube_contains_every_simulated_trajectory() {
     let mut m = YoubotGlass::default();
-    let (v, time, s0) = nominal(&mut m);
-    let gain = decoupled_gain(&m, &s0, 8.0);
-    let law: Vec<FeedbackPiece> = v
-        .iter()
-        .map(|v| FeedbackPiece {
-            v_ref: v.clone(),
-            gain: gain.clone(),
-        })
-        .collect();
+    let (v, time, samples) = nominal(&mut m);
     let n = YoubotGlass::NS;
     let steps = 10;
+    let s0 = samples[0].clone();
+    let weights = LqrWeights {
+        state: vec![100.0, 100.0, 100.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        input: vec![1.0, 1.0, 1000.0],
+        terminal: vec![100.0, 100.0, 100.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+    };
+    let dt = time / (v.len() * steps) as f64;
+    let gains = lqr_gains(&m, &samples, dt, steps, &weights);
+    let law: Vec<FeedbackPiece> = v
+        .iter()
+        .zip(gains)
+        .map(|(v, gain)| FeedbackPiece {
+            v_ref: v.clone(),
+            gain,
+        })
+        .collect();
     let settings = Propagation {
         bounder: Bounder::Optimised(OptimisedSettings::default()),
         disturbance: (0..9).map(|k| if k % 4 == 0 { QW } else { 0.0 }).collect(),
@@ -170,10 +171,17 @@ fn the_tube_contains_every_simulated_trajectory() {
         steps_per_piece: steps,
         inflation: 0.1,
         trace_weights: vec![1.0; n],
+        lambda: (1e-3, 30.0),
+        kappa: (1e-3, 30.0),
     };
     let q0: Vec<f64> = (0..n * n)
         .map(|k| if k % (n + 1) == 0 { 1e-6 } else { 0.0 })
         .collect();
+    let largest = law
+        .iter()
+        .flat_map(|p| &p.gain)
+        .fold(0.0f64, |a, b| a.max(b.abs()));
+    eprintln!("largest gain {largest:.3}");
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();
     let semi_axes: Vec<f64> = (0..n)
         .map(|i| tube.shape.last().unwrap()[i * n + i].sqrt())

@@ -8,6 +8,7 @@
 //! `Ω_n`, `Ω_c`) and the inputs stay within their bounds.
 
 pub mod bounder;
+pub mod lqr;
 pub mod ode;
 pub mod packed;
 pub mod propagate;

@@ -19,6 +19,7 @@ use super::bounder::{BoundError, Bounder};
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, packed_len, unpack};
 use crate::Model;
+use crate::ocp::Bound;
 use crate::rk4::{Rk4, Rk4Work};
 
 /// One piece of a feedback law `µ(t, s) = v_ref + K (s − q(t))`.
@@ -64,6 +65,11 @@ pub struct Propagation {
     pub inflation: f64,
     /// The diagonal weight W of the trace rule (NS).
     pub trace_weights: Vec<f64>,
+    /// Bounds of λ and κ: the trace rule's λ grows like `1/√tr Q` on a
+    /// small tube, and a bounded rate keeps the explicit steps accurate.
+    pub lambda: Bound,
+    /// Bounds of κ.
+    pub kappa: Bound,
 }
 
 /// Integrates the tube from `E(s0, Q0)` along `law`.
@@ -190,9 +196,11 @@ fn trace_rule<M: Model>(model: &M, settings: &Propagation, x: &[f64], omega: &[f
             }
         }
     }
-    // A zero Ω still needs κ > 0: κQ is then pure growth, so keep it small.
-    let kappa = (tr_o / tr_q).sqrt().max(1e-9);
-    ((tr_b / tr_q).sqrt(), kappa)
+    let (l, k) = (settings.lambda, settings.kappa);
+    (
+        (tr_b / tr_q).sqrt().clamp(l.0, l.1),
+        (tr_o / tr_q).sqrt().clamp(k.0, k.1),
+    )
 }
 
 fn max(a: &[f64], b: &[f64]) -> Vec<f64> {

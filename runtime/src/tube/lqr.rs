@@ -1,0 +1,100 @@
+//! Time-varying LQR gains along a nominal trajectory, the feedback of the
+//! robust OCP's initial guess.
+//!
+//! Along samples `s_j` of a trajectory (one per integrator step), with
+//! `A(t) = ∂f/∂s` interpolated linearly between samples, the Riccati ODE
+//! `−Ṗ = AᵀP + PA − P G R⁻¹ Gᵀ P + W`, `P(T) = W_T`, is integrated backwards
+//! by RK4; each piece gets the gain `K = −R⁻¹GᵀP` at its first sample. W,
+//! R, W_T are diagonal.
+
+use crate::Model;
+
+/// Diagonal LQR weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LqrWeights {
+    /// W (NS).
+    pub state: Vec<f64>,
+    /// R (NQ).
+    pub input: Vec<f64>,
+    /// W_T (NS).
+    pub terminal: Vec<f64>,
+}
+
+/// Per piece, the gain K (NQ × NS, row-major) at its first sample; `samples`
+/// holds `pieces · steps_per_piece + 1` states, `dt` apart.
+pub fn lqr_gains<M: Model>(
+    model: &M,
+    samples: &[Vec<f64>],
+    dt: f64,
+    steps_per_piece: usize,
+    weights: &LqrWeights,
+) -> Vec<Vec<f64>> {
+    let (n, m) = (M::NS, M::NQ);
+    let u0 = n - m;
+    let jac = |s: &[f64]| {
+        let mut a = vec![0.0; n * n];
+        model.jac_s(s, &vec![0.0; M::NW], &mut a);
+        a
+    };
+    // −Ṗ as a function of P and A.
+    let rate = |p: &[f64], a: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                let mut v: f64 = (0..n)
+                    .map(|k| a[k * n + i] * p[k * n + j] + p[i * n + k] * a[k * n + j])
+                    .sum();
+                // P G R⁻¹ Gᵀ P: G selects the u rows.
+                v -= (0..m)
+                    .map(|c| p[i * n + u0 + c] * p[(u0 + c) * n + j] / weights.input[c])
+                    .sum::<f64>();
+                if i == j {
+                    v += weights.state[i];
+                }
+                out[i * n + j] = v;
+            }
+        }
+        out
+    };
+    let mut p: Vec<f64> = (0..n * n)
+        .map(|k| {
+            if k % (n + 1) == 0 {
+                weights.terminal[k / n]
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let last = samples.len() - 1;
+    let mut gains = vec![Vec::new(); last / steps_per_piece];
+    let gain = |p: &[f64]| -> Vec<f64> {
+        let mut k = vec![0.0; m * n];
+        for c in 0..m {
+            for j in 0..n {
+                k[c * n + j] = -p[(u0 + c) * n + j] / weights.input[c];
+            }
+        }
+        k
+    };
+    let mut a1 = jac(&samples[last]);
+    for j in (0..last).rev() {
+        let a0 = jac(&samples[j]);
+        let mid: Vec<f64> = a0.iter().zip(&a1).map(|(x, y)| 0.5 * (x + y)).collect();
+        let add = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
+            x.iter().zip(k).map(|(a, b)| a + h * b).collect()
+        };
+        // Backwards in time: dP/d(−t) = rate.
+        let k1 = rate(&p, &a1);
+        let k2 = rate(&add(&p, &k1, dt / 2.0), &mid);
+        let k3 = rate(&add(&p, &k2, dt / 2.0), &mid);
+        let k4 = rate(&add(&p, &k3, dt), &a0);
+        for i in 0..n * n {
+            p[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        a1 = a0;
+        if j % steps_per_piece == 0 {
+            gains[j / steps_per_piece] = gain(&p);
+        }
+    }
+    gains
+}
