@@ -56,12 +56,8 @@ impl PathRows {
             })
             .map(|s| if s.is_finite() && s > 0.0 { s } else { 1.0 })
             .collect();
-        let state_bounds = (spec.theta.iter())
-            .chain(&spec.theta_dot)
-            .chain(&spec.u)
-            .enumerate();
         let mut bound_rows = Vec::new();
-        for (state, &(lo, hi)) in state_bounds {
+        for (state, (lo, hi)) in spec.state_bounds().into_iter().enumerate() {
             let width = hi - lo;
             let scale = if width.is_finite() && width > 0.0 {
                 1.0 / width

@@ -52,6 +52,17 @@ pub struct OcpSpec {
     pub initial_time: f64,
 }
 
+impl OcpSpec {
+    /// The bounds of each state component, in the order of s = (θ, θ̇, u).
+    pub fn state_bounds(&self) -> Vec<Bound> {
+        (self.theta.iter())
+            .chain(&self.theta_dot)
+            .chain(&self.u)
+            .copied()
+            .collect()
+    }
+}
+
 /// A starting point of the solver for an [`OcpSpec`]: node states s₀…s_N,
 /// controls v₀…v_{N−1} and T — for instance an earlier solution, to warm
 /// start a solve.

@@ -74,13 +74,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         let n = layout.ns;
         let d: Vec<f64> = (0..n).map(|i| spec.terminal[i * n + i].sqrt()).collect();
         let sp = &spec.nominal;
-        let state: Vec<Bound> = sp
-            .theta
-            .iter()
-            .chain(&sp.theta_dot)
-            .chain(&sp.u)
-            .copied()
-            .collect();
+        let state = sp.state_bounds();
         let tight = Tightening::new(model, &d, &sp.v, &state, piece_scale);
         let steps = sp.steps_per_piece;
         let rk4 = Rk4 {
@@ -256,13 +250,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         let sp = &self.spec.nominal;
         lb.fill(f64::NEG_INFINITY);
         ub.fill(f64::INFINITY);
-        let state: Vec<Bound> = sp
-            .theta
-            .iter()
-            .chain(&sp.theta_dot)
-            .chain(&sp.u)
-            .copied()
-            .collect();
+        let state = sp.state_bounds();
         for k in 0..=self.pieces() {
             let x = self.x(k);
             for i in 0..n {
