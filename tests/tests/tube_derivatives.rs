@@ -405,3 +405,22 @@ fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
         }
     }
 }
+
+#[test]
+fn tightening_stays_finite_where_the_tube_is_not_positive_definite() {
+    let m = YoubotGlass::default();
+    let mut c = case::<YoubotGlass>(&mut rng(9));
+    // Q̃ = 0 except one negative diagonal entry, and a zero gain row: every
+    // square root's argument is ≤ 0.
+    let n = YoubotGlass::NS;
+    c.x[n..].fill(0.0);
+    c.x[n + vitrum::tube::packed::packed_index(n, 4, 4)] = -1e-3;
+    let l = TubeLayout::of::<YoubotGlass>();
+    c.p[l.gain(0, 0)..l.gain(1, 0)].fill(0.0);
+    let t = tightening(&m, &c);
+    let (nr, nt) = (t.rows().len(), c.x.len() + c.p.len());
+    let (mut v, mut g, mut h) = (vec![0.0; nr], vec![0.0; nr * nt], vec![0.0; nt * nt]);
+    t.evaluate(0..nr, &c.x, &c.p, &mut v, Some(&mut g));
+    t.weighted_hessian(0..nr, &c.x, &c.p, &vec![1.0; nr], &mut h);
+    assert!(v.iter().chain(&g).chain(&h).all(|x| x.is_finite()));
+}

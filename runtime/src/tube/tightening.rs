@@ -22,6 +22,12 @@ use super::ode::TubeLayout;
 use super::packed::{packed_index, packed_len};
 use crate::{Dual, Model};
 
+/// The floor under each square root's argument. Those arguments (`K̃ᵢQ̃K̃ᵢᵀ`,
+/// `Q̃ⱼⱼ`, `g̃ᵀQ̃g̃`) are positive on a positive definite tube; a trial point
+/// of the solver can leave that set, and the floor keeps the rows'
+/// derivatives finite there so that its line search can step back.
+const ROOT_FLOOR: f64 = 1e-14;
+
 /// What one tightened row constrains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TubeRow {
@@ -167,7 +173,7 @@ impl<'m, M: Model> Tightening<'m, M> {
                     let (lo, hi) = self.state[j];
                     let w = half_width(lo, hi);
                     let jj = n + packed_index(n, j, j);
-                    let root = x[jj].max(0.0).sqrt();
+                    let root = x[jj].max(ROOT_FLOOR).sqrt();
                     let sign = if upper { 1.0 } else { -1.0 };
                     if let Some(g) = g {
                         g[j] = sign / w;
@@ -221,7 +227,7 @@ impl<'m, M: Model> Tightening<'m, M> {
                 TubeRow::StateUpper(j) | TubeRow::StateLower(j) => {
                     let (lo, hi) = self.state[j];
                     let jj = n + packed_index(n, j, j);
-                    let root = x[jj].max(0.0).sqrt();
+                    let root = x[jj].max(ROOT_FLOOR).sqrt();
                     out[jj * nt + jj] -=
                         mu[r] / half_width(lo, hi) * self.d[j] / (4.0 * root.powi(3));
                 }
@@ -238,7 +244,7 @@ impl<'m, M: Model> Tightening<'m, M> {
         let k: Vec<f64> = (0..n).map(|j| p[l.gain(i, j)]).collect();
         let qk = packed_times(n, &x[n..], &k);
         let s: f64 = k.iter().zip(&qk).map(|(a, b)| a * b).sum();
-        let sigma = s.max(0.0).sqrt();
+        let sigma = s.max(ROOT_FLOOR).sqrt();
         let mut d = Vec::with_capacity(packed_len(n) + n);
         for a in 0..n {
             for b in a..n {
@@ -311,7 +317,7 @@ impl<'m, M: Model> Tightening<'m, M> {
                     .zip(&qg)
                     .map(|(a, b)| a * b)
                     .sum::<f64>()
-                    .max(0.0)
+                    .max(ROOT_FLOOR)
                     .sqrt();
                 let mut grad = Vec::new();
                 if with_grad {
@@ -373,7 +379,7 @@ impl<'m, M: Model> Tightening<'m, M> {
             let gt: Vec<f64> = (0..n).map(|a| self.d[a] * jac[k * n + a]).collect();
             let qg = packed_times(n, &x[n..], &gt);
             let s: f64 = gt.iter().zip(&qg).map(|(a, b)| a * b).sum();
-            let r = s.max(0.0).sqrt();
+            let r = s.max(ROOT_FLOOR).sqrt();
             // ∇s over (q, Q̃) and ∇²s.
             let mut ds = vec![0.0; nx];
             let u: Vec<f64> = (0..n).map(|a| self.d[a] * qg[a]).collect();
