@@ -17,7 +17,7 @@
 
 use super::bounder::{BoundError, Bounder};
 use super::ode::{TubeLayout, TubeOde};
-use super::packed::{pack, packed_len, unpack};
+use super::packed::{pack, unpack};
 use crate::Model;
 use crate::ocp::Bound;
 use crate::rk4::{Rk4, Rk4Work};
@@ -132,7 +132,6 @@ pub fn propagate<M: Model>(
             tube.kappa.push(kap);
         }
     }
-    debug_assert_eq!(x.len(), n + packed_len(n));
     Ok(tube)
 }
 
