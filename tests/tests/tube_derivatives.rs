@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{central_difference, rng};
+use common::{assert_columns_match, close, rng};
 use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -82,10 +82,6 @@ fn rate<M: Model>(m: &M, c: &Case, x: &[f64], p: &[f64]) -> Vec<f64> {
     out
 }
 
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
-}
-
 fn rate_is_the_unscaled_tube_ode<M: Model>(m: &M, seed: u64) {
     let mut r = rng(seed);
     for _ in 0..5 {
@@ -154,17 +150,7 @@ fn tangents_and_adjoint_match_differences<M: Model>(m: &M, seed: u64) {
             let (x, p) = split::<M>(z);
             rate(m, &c, x, p)
         };
-        for col in 0..nx + np {
-            let fd = central_difference(f, &z, col, 1e-5);
-            for i in 0..nx {
-                assert!(
-                    close(tan[i * nc + col], fd[i], 1e-6),
-                    "∂F{i}/∂z{col}: {} vs {}",
-                    tan[i * nc + col],
-                    fd[i]
-                );
-            }
-        }
+        assert_columns_match("∂F/∂z", &tan, nc, nx + np, f, &z, |_| 1e-5, 1e-6);
         assert!(
             (0..nx).all(|i| tan[i * nc + nc - 1] == 0.0),
             "a zero direction"
@@ -195,17 +181,7 @@ fn weighted_hessian_matches_differences_of_the_adjoint<M: Model>(m: &M, seed: u6
             gx.extend(gp);
             gx
         };
-        for col in 0..nt {
-            let fd = central_difference(grad, &z, col, 1e-5);
-            for i in 0..nt {
-                assert!(
-                    close(h[i * nt + col], fd[i], 1e-6),
-                    "∇²ψ[{i}][{col}]: {} vs {}",
-                    h[i * nt + col],
-                    fd[i]
-                );
-            }
-        }
+        assert_columns_match("∇²ψ", &h, nt, nt, grad, &z, |_| 1e-5, 1e-6);
     }
 }
 
@@ -273,18 +249,7 @@ fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
             g
         };
         let g = grads(&z);
-        for col in 0..nt {
-            let fd = central_difference(values, &z, col, 1e-6);
-            for row in 0..nr {
-                assert!(
-                    close(g[row * nt + col], fd[row], 1e-6),
-                    "∂{:?}/∂z{col}: {} vs {}",
-                    t.rows()[row],
-                    g[row * nt + col],
-                    fd[row]
-                );
-            }
-        }
+        assert_columns_match("∂g/∂z", &g, nt, nt, values, &z, |_| 1e-6, 1e-6);
         let mu: Vec<f64> = (0..nr).map(|_| r.random_range(0.0..1.0)).collect();
         let mut h = vec![0.0; nt * nt];
         t.weighted_hessian(0..nr, &c.x, &c.p, &mu, &mut h);
@@ -294,17 +259,7 @@ fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
                 .map(|col| (0..nr).map(|row| mu[row] * g[row * nt + col]).sum())
                 .collect::<Vec<f64>>()
         };
-        for col in 0..nt {
-            let fd = central_difference(weighted, &z, col, 1e-5);
-            for i in 0..nt {
-                assert!(
-                    close(h[i * nt + col], fd[i], 1e-6),
-                    "Σμ∇²g[{i}][{col}]: {} vs {}",
-                    h[i * nt + col],
-                    fd[i]
-                );
-            }
-        }
+        assert_columns_match("Σμ∇²g", &h, nt, nt, weighted, &z, |_| 1e-5, 1e-6);
     }
 }
 
@@ -364,17 +319,7 @@ fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
     work.swap_trace(&mut trace);
     work.record = false;
     let end = |z: &[f64]| tube_piece_end(&m, &c, &rk4, z, None, &mut Rk4Work::with_dims(nx, np));
-    for col in 0..nc {
-        let fd = central_difference(end, &z, col, 1e-6);
-        for i in 0..nx {
-            assert!(
-                close(sens[i * nc + col], fd[i], 1e-6),
-                "S[{i}][{col}]: {} vs {}",
-                sens[i * nc + col],
-                fd[i]
-            );
-        }
-    }
+    assert_columns_match("S", &sens, nc, nc, end, &z, |_| 1e-6, 1e-6);
     let lambda: Vec<f64> = (0..nx).map(|_| r.random_range(-1.0..1.0)).collect();
     let mut h = vec![0.0; nc * nc];
     let mut o = ode(&m, &c);
@@ -393,17 +338,7 @@ fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
             .map(|col| (0..nx).map(|i| lambda[i] * s[i * nc + col]).sum())
             .collect::<Vec<f64>>()
     };
-    for col in 0..nc {
-        let fd = central_difference(grad, &z, col, 1e-5);
-        for i in 0..nc {
-            assert!(
-                close(h[i * nc + col], fd[i], 1e-6),
-                "∇²(λᵀx_end)[{i}][{col}]: {} vs {}",
-                h[i * nc + col],
-                fd[i]
-            );
-        }
-    }
+    assert_columns_match("∇²(λᵀx_end)", &h, nc, nc, grad, &z, |_| 1e-5, 1e-6);
 }
 
 #[test]

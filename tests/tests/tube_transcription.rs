@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{central_difference, rng};
+use common::{assert_columns_match, rng};
 use rand::RngExt;
 use vitrum::Model;
 use vitrum::nlp::Nlp;
@@ -91,17 +91,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         nlp.constraints(x, &mut c, None);
         c
     };
-    for col in 0..nv {
-        let fd = central_difference(&mut f, &x, col, step(&x, col));
-        for i in 0..rows {
-            let a = dense[i * nv + col];
-            assert!(
-                (a - fd[i]).abs() <= 1e-6 * a.abs().max(fd[i].abs()).max(1.0),
-                "∂c{i}/∂x{col}: {a} vs {}",
-                fd[i]
-            );
-        }
-    }
+    assert_columns_match("∂c/∂x", &dense, nv, nv, &mut f, &x, |j| step(&x, j), 1e-6);
     // Lagrangian Hessian: Σ over elements, against differences of Jᵀz.
     let z: Vec<f64> = (0..rows).map(|_| r.random_range(-1.0..1.0)).collect();
     let elements = nlp.elements();
@@ -126,15 +116,14 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         }
         g
     };
-    for col in 0..nv {
-        let fd = central_difference(&mut grad, &x, col, 3.0 * step(&x, col));
-        for i in 0..nv {
-            let a = h[i * nv + col];
-            assert!(
-                (a - fd[i]).abs() <= 1e-5 * a.abs().max(fd[i].abs()).max(1.0),
-                "∇²L[{i}][{col}]: {a} vs {}",
-                fd[i]
-            );
-        }
-    }
+    assert_columns_match(
+        "∇²L",
+        &h,
+        nv,
+        nv,
+        &mut grad,
+        &x,
+        |j| 3.0 * step(&x, j),
+        1e-5,
+    );
 }

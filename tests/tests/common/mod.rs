@@ -54,6 +54,33 @@ pub fn central_difference(
         .collect()
 }
 
+/// Asserts that the first `cols` columns of `analytic` (row-major, `width`
+/// columns, one row per output of f) match central differences of f at x
+/// with step `step(j)` for column j, each entry to `close(·, ·, tol)`;
+/// `what` names the matrix in the message.
+#[allow(clippy::too_many_arguments)]
+pub fn assert_columns_match(
+    what: &str,
+    analytic: &[f64],
+    width: usize,
+    cols: usize,
+    mut f: impl FnMut(&[f64]) -> Vec<f64>,
+    x: &[f64],
+    step: impl Fn(usize) -> f64,
+    tol: f64,
+) {
+    for j in 0..cols {
+        let column = central_difference(&mut f, x, j, step(j));
+        for (i, fd) in column.iter().enumerate() {
+            let a = analytic[i * width + j];
+            assert!(
+                close(a, *fd, tol),
+                "{what}[{i}][{j}]: {a} vs finite difference {fd}"
+            );
+        }
+    }
+}
+
 /// A difference step relative to the variable's size: `rel · max(|xⱼ|, 1)`.
 pub fn relative_step(x: &[f64], j: usize, rel: f64) -> f64 {
     rel * x[j].abs().max(1.0)
