@@ -48,12 +48,21 @@ pub(super) struct Layout {
     pub elements: Vec<Element>,
     /// For each Jacobian entry: (element, position of its column in the element).
     entry_element: Vec<Option<(usize, usize)>>,
-    /// P entries: element blocks (upper triangles), then one per pair of
-    /// entries in a Jacobian row (for the active-row term of
-    /// [`convexify`](super::convexify)), then the diagonal from `diagonal`.
+    /// P entries: element blocks (upper triangles), then each position
+    /// `(cₐ, c_b)` of a pair of columns of a Jacobian row, once (for the
+    /// active-row term of [`convexify`](super::convexify)), then the
+    /// diagonal from `diagonal`.
     pub p_entries: Vec<(usize, usize)>,
-    /// The pairs: (constraint row, Jacobian entry, Jacobian entry).
-    row_pairs: Vec<(usize, usize, usize)>,
+    /// Per constraint row: its Jacobian entries by ascending column, and
+    /// the index of its column set in `pair_slots`.
+    row_entries: Vec<Vec<usize>>,
+    row_class: Vec<usize>,
+    /// Per distinct column set of a row, the P entry of each pair of its
+    /// columns `(k, l)`, `k ≤ l`, in row-major order. Rows of one shooting
+    /// piece share a column set, so this stays small where one entry per
+    /// row and pair would not (the robust OCP has 2 680 rows of 87 entries:
+    /// 10⁷ pairs).
+    pair_slots: Vec<Vec<usize>>,
     diagonal: usize,
 }
 
@@ -111,21 +120,37 @@ impl Layout {
                 }
             }
         }
-        let mut entries_of_row = vec![Vec::new(); n_eq + n_ineq];
+        let mut row_entries = vec![Vec::new(); n_eq + n_ineq];
         for (idx, &(r, _)) in jac.iter().enumerate() {
-            entries_of_row[r].push(idx);
+            row_entries[r].push(idx);
         }
-        let mut row_pairs = Vec::new();
-        for (r, entries) in entries_of_row.iter().enumerate() {
-            for (k, &a) in entries.iter().enumerate() {
-                for &b in &entries[k..] {
-                    let (ca, cb) = (jac[a].1, jac[b].1);
-                    // aᵢaᵢᵀ from entry pairs needs one entry per column.
-                    debug_assert!(a == b || ca != cb, "repeated Jacobian entry in row {r}");
-                    p_entries.push((ca.min(cb), ca.max(cb)));
-                    row_pairs.push((r, a, b));
+        let mut classes: std::collections::HashMap<Vec<usize>, usize> = Default::default();
+        let mut slot_of: std::collections::HashMap<(usize, usize), usize> = Default::default();
+        let (mut row_class, mut pair_slots) = (Vec::with_capacity(n_eq + n_ineq), Vec::new());
+        for (r, entries) in row_entries.iter_mut().enumerate() {
+            entries.sort_by_key(|&e| jac[e].1);
+            let cols: Vec<usize> = entries.iter().map(|&e| jac[e].1).collect();
+            assert!(
+                cols.windows(2).all(|w| w[0] < w[1]),
+                "repeated Jacobian entry in row {r}"
+            );
+            if let Some(&class) = classes.get(&cols) {
+                row_class.push(class);
+                continue;
+            }
+            let mut slots = Vec::with_capacity(cols.len() * (cols.len() + 1) / 2);
+            for (k, &ca) in cols.iter().enumerate() {
+                for &cb in &cols[k..] {
+                    let slot = *slot_of.entry((ca, cb)).or_insert_with(|| {
+                        p_entries.push((ca, cb));
+                        p_entries.len() - 1
+                    });
+                    slots.push(slot);
                 }
             }
+            pair_slots.push(slots);
+            classes.insert(cols, pair_slots.len() - 1);
+            row_class.push(pair_slots.len() - 1);
         }
         let diagonal = p_entries.len();
         p_entries.extend((0..n).map(|i| (i, i)));
@@ -143,7 +168,9 @@ impl Layout {
             elements,
             entry_element,
             p_entries,
-            row_pairs,
+            row_entries,
+            row_class,
+            pair_slots,
             diagonal,
         }
     }
@@ -192,10 +219,16 @@ impl Layout {
     pub fn active_row_term(&self, jac: &[f64], active: &[bool], out: &mut Vec<f64>) {
         out.clear();
         out.resize(self.p_entries.len(), 0.0);
-        let pairs = self.diagonal - self.row_pairs.len()..self.diagonal;
-        for (o, &(r, a, b)) in out[pairs].iter_mut().zip(&self.row_pairs) {
-            if active[self.qp_row(r)] {
-                *o = jac[a] * jac[b];
+        for (r, entries) in self.row_entries.iter().enumerate() {
+            if !active[self.qp_row(r)] {
+                continue;
+            }
+            let mut slots = self.pair_slots[self.row_class[r]].iter();
+            for (k, &a) in entries.iter().enumerate() {
+                for &b in &entries[k..] {
+                    let slot = *slots.next().expect("one slot per pair");
+                    out[slot] += jac[a] * jac[b];
+                }
             }
         }
         for (i, bound) in self.bound_rows.iter().enumerate() {

@@ -130,6 +130,11 @@ impl Qp {
             // changes no iterate there (KKT residuals equal to 13 digits):
             // each interior-point step corrects the residuals anyway.
             .iterative_refinement_enable(false)
+            // One thread: faer's parallel LDLᵀ (Clarabel's default, 0 =
+            // every core) spins in rayon's scheduler on these small KKT
+            // systems; deterministic, and the caller can parallelise whole
+            // solves instead.
+            .max_threads(1)
             .build()
             .expect("valid Clarabel settings");
         Qp {
