@@ -27,6 +27,7 @@ fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, pieces: usi
         steps_per_piece: 4,
         path_constraints: PathConstraints::Nodes,
         initial_time: 1.5,
+        backoffs: None,
     }
 }
 

@@ -59,6 +59,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         disturbance: spec.disturbance.clone(),
         piece_time: 0.004,
         steps_per_piece: 2,
+        substeps: 1,
         inflation: 0.1,
         trace_weights: vec![1.0; n],
         lambda: (1e-3, 1e3),

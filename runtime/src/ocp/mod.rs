@@ -6,7 +6,8 @@ pub mod problem;
 mod solution;
 mod transcription;
 
-pub use problem::{Bound, Guess, GuessError, OcpSpec, PathConstraints};
+pub use path::piece_scales;
+pub use problem::{Backoffs, Bound, Guess, GuessError, OcpSpec, PathConstraints};
 pub use solution::{
     BetweenNodes, Excursion, NominalSolution, Trajectory, resimulate, solve_nominal,
 };

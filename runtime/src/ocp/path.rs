@@ -39,23 +39,30 @@ pub(super) struct PathRows {
     w0: Vec<f64>,
 }
 
+/// 1/β for each of the model's constraint pieces, β the bound of its
+/// measure (1 where that is zero or not finite): a scaled row value is a
+/// fraction of the strength.
+pub fn piece_scales<M: Model>(model: &M) -> Vec<f64> {
+    let mut bounds = vec![0.0; M::MEASURES.len()];
+    model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
+    M::CONSTRAINTS
+        .iter()
+        .map(|p| {
+            let name = p.split('[').next().unwrap_or(p);
+            let k = M::MEASURES
+                .iter()
+                .position(|m| *m == name)
+                .expect("piece of a constraint");
+            1.0 / bounds[k].abs().max(1e-300)
+        })
+        .map(|s| if s.is_finite() && s > 0.0 { s } else { 1.0 })
+        .collect()
+}
+
 impl PathRows {
     /// The rows of `spec` for model `M`.
     pub(super) fn new<M: Model>(model: &M, spec: &OcpSpec) -> Self {
-        let mut bounds = vec![0.0; M::MEASURES.len()];
-        model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
-        let piece_scale = M::CONSTRAINTS
-            .iter()
-            .map(|p| {
-                let name = p.split('[').next().unwrap_or(p);
-                let k = M::MEASURES
-                    .iter()
-                    .position(|m| *m == name)
-                    .expect("piece of a constraint");
-                1.0 / bounds[k].abs().max(1e-300)
-            })
-            .map(|s| if s.is_finite() && s > 0.0 { s } else { 1.0 })
-            .collect();
+        let piece_scale = piece_scales(model);
         let mut bound_rows = Vec::new();
         for (state, (lo, hi)) in spec.state_bounds().into_iter().enumerate() {
             let width = hi - lo;
@@ -101,16 +108,27 @@ impl PathRows {
     }
 
     /// The row values at state `x`, at a node (`step` false) or after an
-    /// inner step, into `out` (`at_node()` or `at_step()` entries).
-    pub(super) fn values<M: Model>(&mut self, model: &M, x: &[f64], step: bool, out: &mut [f64]) {
+    /// inner step, into `out` (`at_node()` or `at_step()` entries), with
+    /// the sample's backoffs `(pieces, states)` if given (see
+    /// [`Backoffs`](super::Backoffs)).
+    pub(super) fn values<M: Model>(
+        &mut self,
+        model: &M,
+        x: &[f64],
+        step: bool,
+        backoff: Option<(&[f64], &[f64])>,
+        out: &mut [f64],
+    ) {
         model.constraints(x, &self.w0, &mut self.c);
         let nc = self.piece_scale.len();
         for i in 0..nc {
-            out[i] = self.c[i] * self.piece_scale[i];
+            let b = backoff.map_or(0.0, |(pieces, _)| pieces[i]);
+            out[i] = (self.c[i] + b) * self.piece_scale[i];
         }
         if step {
             for (o, r) in out[nc..].iter_mut().zip(&self.bound_rows) {
-                *o = r.slope * (x[r.state] - r.bound);
+                let b = backoff.map_or(0.0, |(_, states)| states[r.state]);
+                *o = r.slope * (x[r.state] - r.bound) + r.slope.abs() * b;
             }
         }
     }

@@ -50,6 +50,26 @@ pub struct OcpSpec {
     pub path_constraints: PathConstraints,
     /// Initial guess of T (s).
     pub initial_time: f64,
+    /// Constant tightenings of the path constraints (`None`: none).
+    pub backoffs: Option<Backoffs>,
+}
+
+/// Constant tightenings of the path constraints, per sample — the nodes
+/// and the end of every RK4 step, `pieces · steps_per_piece + 1` in all:
+/// what a tube around the nominal trajectory needs (the zero-order robust
+/// scheme, [`crate::tube::zero_order`]). Where path constraints are imposed
+/// (as [`PathConstraints`] says), at sample j a piece becomes
+/// `c(s) + pieces[j] ≤ 0` and a bound `[lo, hi]` of sᵢ becomes
+/// `[lo + states[j][i], hi − states[j][i]]`; the bounds of v on piece k
+/// narrow by `inputs[k]` on each side.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Backoffs {
+    /// Per sample, per constraint piece (the piece's units).
+    pub pieces: Vec<Vec<f64>>,
+    /// Per sample, per state component.
+    pub states: Vec<Vec<f64>>,
+    /// Per piece, per input.
+    pub inputs: Vec<Vec<f64>>,
 }
 
 impl OcpSpec {
@@ -182,6 +202,7 @@ mod tests {
             steps_per_piece: 1,
             path_constraints: PathConstraints::Off,
             initial_time: 1.0,
+            backoffs: None,
         }
     }
 

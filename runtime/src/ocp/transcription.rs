@@ -137,16 +137,18 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
         let (nq, sp) = (M::NQ, &self.spec);
+        let state = sp.state_bounds();
+        let backoffs = sp.backoffs.as_ref();
         for k in 0..=sp.pieces {
             let s = Self::s(k);
-            for i in 0..nq {
-                for (off, b) in [(0, sp.theta[i]), (nq, sp.theta_dot[i]), (2 * nq, sp.u[i])] {
-                    (lb[s + off + i], ub[s + off + i]) = b;
-                }
+            let sample = backoffs.map(|b| &b.states[k * sp.steps_per_piece]);
+            for (i, &b) in state.iter().enumerate() {
+                (lb[s + i], ub[s + i]) = narrowed(b, sample.map_or(0.0, |d| d[i]));
             }
             if k < sp.pieces {
                 for i in 0..nq {
-                    (lb[Self::v(k) + i], ub[Self::v(k) + i]) = sp.v[i];
+                    let d = backoffs.map_or(0.0, |b| b.inputs[k][i]);
+                    (lb[Self::v(k) + i], ub[Self::v(k) + i]) = narrowed(sp.v[i], d);
                 }
             }
         }
@@ -253,7 +255,17 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             let node_rows = self.node_rows(k);
             if node_rows > 0 {
                 let rows = &mut self.rows;
-                rows.values(self.model, s_k, false, &mut values[row..row + node_rows]);
+                let backoff = self.spec.backoffs.as_ref().map(|b| {
+                    let sample = k * steps;
+                    (&b.pieces[sample][..], &b.states[sample][..])
+                });
+                rows.values(
+                    self.model,
+                    s_k,
+                    false,
+                    backoff,
+                    &mut values[row..row + node_rows],
+                );
                 if let Some(jac) = jacobian.as_deref_mut() {
                     let n = node_rows * ns;
                     rows.jacobian(self.model, s_k, None, &mut jac[path_entry..path_entry + n]);
@@ -264,6 +276,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             // Integrate the piece; the rows after the inner steps.
             let sens = jacobian.is_some().then_some(&mut self.sens[..]);
             let (model, rows, jac_ref) = (self.model, &mut self.rows, &mut jacobian);
+            let backoffs = self.spec.backoffs.as_ref();
             self.rk4.piece(
                 model,
                 s_k,
@@ -276,7 +289,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     if step_rows == 0 || j == steps {
                         return;
                     }
-                    rows.values(model, xj, true, &mut values[row..row + step_rows]);
+                    let backoff = backoffs.map(|b| {
+                        let sample = k * steps + j;
+                        (&b.pieces[sample][..], &b.states[sample][..])
+                    });
+                    rows.values(model, xj, true, backoff, &mut values[row..row + step_rows]);
                     if let (Some(jac), Some(sj)) = (jac_ref.as_deref_mut(), sj) {
                         let n = step_rows * np;
                         rows.jacobian(model, xj, Some(sj), &mut jac[path_entry..path_entry + n]);
@@ -377,5 +394,18 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 }
             })
             .collect()
+    }
+}
+
+/// `[lo + d, hi − d]` (an infinite side stays infinite); if that is empty,
+/// its midpoint (the zero-order scheme reports such backoffs before it
+/// solves).
+fn narrowed((lo, hi): (f64, f64), d: f64) -> (f64, f64) {
+    let (lo, hi) = (lo + d, hi - d);
+    if lo <= hi {
+        (lo, hi)
+    } else {
+        let mid = 0.5 * (lo + hi);
+        (mid, mid)
     }
 }

@@ -9,6 +9,12 @@
 
 use crate::Model;
 
+/// RK4 substeps of the Riccati ODE per sample interval: its fastest modes
+/// are twice the closed loop's, which with weights that make the feedback
+/// strong enough for the tube exceed what one RK4 step per sample resolves
+/// (P went to ∞).
+const RICCATI_SUBSTEPS: usize = 10;
+
 /// Diagonal LQR weights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LqrWeights {
@@ -77,19 +83,29 @@ pub fn lqr_gains<M: Model>(
         k
     };
     let mut a1 = jac(&samples[last]);
+    let h = dt / RICCATI_SUBSTEPS as f64;
     for j in (0..last).rev() {
         let a0 = jac(&samples[j]);
-        let mid: Vec<f64> = a0.iter().zip(&a1).map(|(x, y)| 0.5 * (x + y)).collect();
+        // A at fraction τ of the way from sample j to j + 1.
+        let at =
+            |tau: f64| -> Vec<f64> { a0.iter().zip(&a1).map(|(x, y)| x + tau * (y - x)).collect() };
         let add = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
             x.iter().zip(k).map(|(a, b)| a + h * b).collect()
         };
         // Backwards in time: dP/d(−t) = rate.
-        let k1 = rate(&p, &a1);
-        let k2 = rate(&add(&p, &k1, dt / 2.0), &mid);
-        let k3 = rate(&add(&p, &k2, dt / 2.0), &mid);
-        let k4 = rate(&add(&p, &k3, dt), &a0);
-        for i in 0..n * n {
-            p[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        for sub in (0..RICCATI_SUBSTEPS).rev() {
+            let (end, start) = (
+                (sub + 1) as f64 / RICCATI_SUBSTEPS as f64,
+                sub as f64 / RICCATI_SUBSTEPS as f64,
+            );
+            let mid = at(0.5 * (start + end));
+            let k1 = rate(&p, &at(end));
+            let k2 = rate(&add(&p, &k1, h / 2.0), &mid);
+            let k3 = rate(&add(&p, &k2, h / 2.0), &mid);
+            let k4 = rate(&add(&p, &k3, h), &at(start));
+            for i in 0..n * n {
+                p[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
         }
         a1 = a0;
         if j % steps_per_piece == 0 {

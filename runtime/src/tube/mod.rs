@@ -14,3 +14,4 @@ pub mod packed;
 pub mod propagate;
 pub mod tightening;
 pub mod transcription;
+pub mod zero_order;

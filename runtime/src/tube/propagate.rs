@@ -48,6 +48,10 @@ pub struct Tube {
     pub lambda: Vec<f64>,
     /// Per step: κ.
     pub kappa: Vec<f64>,
+    /// The largest, over the steps, of [`containment`] of the corrected
+    /// end of a step in the predicted one that its Ω was computed on: ≤ 1
+    /// means every Ω holds for the tube it produced.
+    pub containment: f64,
 }
 
 /// How [`propagate`] integrates and bounds.
@@ -59,8 +63,11 @@ pub struct Propagation {
     pub disturbance: Vec<f64>,
     /// Time of each piece (s).
     pub piece_time: f64,
-    /// RK4 steps per piece.
+    /// Samples per piece (the OCP's RK4 steps).
     pub steps_per_piece: usize,
+    /// RK4 steps per sample interval: the closed loop of a strong
+    /// feedback can be too fast for one.
+    pub substeps: usize,
     /// β: tubes are inflated to `(1 + β) Q` before they are bounded.
     pub inflation: f64,
     /// The diagonal weight W of the trace rule (NS).
@@ -85,7 +92,10 @@ pub fn propagate<M: Model>(
     let ones = vec![1.0; n];
     let mut ode = TubeOde::new(model, &settings.disturbance, &ones);
     let dt = settings.piece_time / settings.steps_per_piece as f64;
-    let rk4 = Rk4 { steps: 1, h: dt };
+    let rk4 = Rk4 {
+        steps: settings.substeps,
+        h: dt / settings.substeps as f64,
+    };
     let mut work = Rk4Work::with_dims(l.nx(), l.np());
     let mut x = s0.to_vec();
     x.resize(l.nx(), 0.0);
@@ -98,6 +108,7 @@ pub fn propagate<M: Model>(
         omega_c: Vec::new(),
         lambda: Vec::new(),
         kappa: Vec::new(),
+        containment: 0.0,
     };
     let mut p = vec![0.0; l.np()];
     let mut next = vec![0.0; l.nx()];
@@ -114,12 +125,17 @@ pub fn propagate<M: Model>(
                 model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &start.0, &mut next,
             );
             unpack(n, &next[n..], &mut full);
+            let predicted = full.clone();
             let end = inflated_bounds(model, settings, &next[..n], &full)?;
             let bounds = (max(&start.0, &end.0), max(&start.1, &end.1));
             let (lam, kap) = step(
                 model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
             );
             let omega = settings.bounder.omega(&bounds.0);
+            unpack(n, &next[n..], &mut full);
+            tube.containment =
+                tube.containment
+                    .max(containment(&predicted, &full, settings.inflation));
             x.copy_from_slice(&next);
             unpack(n, &x[n..], &mut full);
             tube.t
@@ -204,4 +220,20 @@ fn trace_rule<M: Model>(model: &M, settings: &Propagation, x: &[f64], omega: &[f
 
 fn max(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x.max(*y)).collect()
+}
+
+/// `λ_max(L⁻¹ Q L⁻ᵀ)` with `LLᵀ = (1 + β) P`: ≤ 1 iff `E(q, Q) ⊆ E(q, (1 + β) P)`
+/// (same centre); ∞ if P is not positive definite.
+pub fn containment(p: &[f64], q: &[f64], inflation: f64) -> f64 {
+    let n = (p.len() as f64).sqrt() as usize;
+    let p = nalgebra::DMatrix::from_row_slice(n, n, p) * (1.0 + inflation);
+    let Some(c) = p.cholesky() else {
+        return f64::INFINITY;
+    };
+    let l_inv = c
+        .l()
+        .try_inverse()
+        .expect("a Cholesky factor is invertible");
+    let m = &l_inv * nalgebra::DMatrix::from_row_slice(n, n, q) * l_inv.transpose();
+    ((&m + m.transpose()) * 0.5).symmetric_eigenvalues().max()
 }

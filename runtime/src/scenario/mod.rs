@@ -65,6 +65,10 @@
 //! # Ok::<(), vitrum::scenario::ScenarioError>(())
 //! ```
 
+mod robust;
+
+pub use robust::{BounderName, Matrix, RobustTable};
+
 use crate::model::{Model, Parameters};
 use crate::ocp::{Bound, OcpSpec, PathConstraints};
 use serde::{Deserialize, Deserializer};
@@ -95,6 +99,9 @@ pub struct Scenario {
     /// Overrides of the model's spec parameters, by name.
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+    /// The robust problem's data (`vitrum robust`), if any.
+    #[serde(default)]
+    pub robust: Option<RobustTable>,
     /// The file and its text, to place errors found by [`Scenario::resolve`].
     #[serde(skip)]
     origin: Option<Origin>,
@@ -498,6 +505,7 @@ impl Scenario {
             steps_per_piece: tr.steps_per_piece,
             path_constraints: tr.path_constraints,
             initial_time,
+            backoffs: None,
         })
     }
 }
@@ -947,9 +955,9 @@ v = [[-20.0, 20.0], [-20.0, 20.0]]
 
     #[test]
     fn unknown_section_is_an_error() {
-        let d = parse_err(&format!("{MINIMAL}\n[robust]\nepsilon = 1e-6\n"));
-        assert_eq!(d.field, "robust");
-        assert!(d.message.starts_with("unknown field `robust`"), "{d}");
+        let d = parse_err(&format!("{MINIMAL}\n[mpc]\nhorizon = 10\n"));
+        assert_eq!(d.field, "mpc");
+        assert!(d.message.starts_with("unknown field `mpc`"), "{d}");
     }
 
     #[test]

@@ -1,0 +1,487 @@
+//! The zero-order robust scheme: a robust tube with the feedback fixed.
+//!
+//! Each iteration takes the nominal optimum of the OCP tightened by the last
+//! backoffs, the time-varying LQR gains along it ([`super::lqr`]), the tube
+//! of that law ([`super::propagate`], λ and κ by the trace rule), and the
+//! backoffs that tube needs at every sample: `√(∇cᵀQ∇c) + Ω_c` for a
+//! piece, `√Qᵢᵢ` for a state bound, `max √(KᵢQKᵢᵀ)` over a piece for an
+//! input bound (the rows of (11)–(13) less the nominal values). It stops
+//! when the last optimum meets the constraints tightened by *its own*
+//! tube's backoffs (the *check*, a fraction of each constraint's range;
+//! ≤ 0 passes) and the tube ends inside `E(s_T, Q_T)`: then the tube is one
+//! of Theorem 1 for that law and every tightened constraint holds at every
+//! step — a feasible point of (14) with K, λ, κ fixed, as valid as the
+//! bounder's Ω.
+//!
+//! The OCP is tightened by the backoffs times `1 + margin`, so that the
+//! next tube, a little different, still fits. The first iteration has no
+//! tube yet: it narrows only the inputs, to `fraction · k_L`, which leaves
+//! the feedback room and slows the first trajectory, whose tube is then
+//! smaller.
+
+use super::bounder::Bounder;
+use super::lqr::{LqrWeights, lqr_gains};
+use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
+use crate::Model;
+use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, piece_scales, solve_nominal};
+use crate::sqp::{SqpSettings, SqpStatus};
+
+/// Settings of [`solve_zero_order`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZeroOrderSettings {
+    /// The bounder of the remainders.
+    pub bounder: Bounder,
+    /// `Q_w` (NW × NW).
+    pub disturbance: Vec<f64>,
+    /// `Q(0)` (NS × NS).
+    pub initial_shape: Vec<f64>,
+    /// `Q_T` (NS × NS): the tube must end inside `E(s_T, Q_T)`.
+    pub terminal: Vec<f64>,
+    /// β of [`Propagation::inflation`].
+    pub inflation: f64,
+    /// [`Propagation::substeps`].
+    pub substeps: usize,
+    /// The trace rule's weights (NS).
+    pub trace_weights: Vec<f64>,
+    /// Bounds of λ and κ.
+    pub lambda: crate::ocp::Bound,
+    /// Bounds of κ.
+    pub kappa: crate::ocp::Bound,
+    /// Weights of the LQR gains.
+    pub lqr: LqrWeights,
+    /// The first iteration's input bounds are this fraction of k_L.
+    pub input_fraction: f64,
+    /// The OCP's backoffs are the tube's times `1 + margin`.
+    pub margin: f64,
+    /// Iteration limit (at least one iteration runs).
+    pub max_iterations: usize,
+    /// Settings of each nominal solve.
+    pub sqp: SqpSettings,
+}
+
+/// How [`solve_zero_order`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ZeroOrderStatus {
+    /// The check passed and the tube ends inside `E(s_T, Q_T)`.
+    Solved,
+    /// A tightened OCP has no solution, the tube diverges, or it cannot end
+    /// inside `E(s_T, Q_T)`: the message says which.
+    Infeasible,
+    /// The iteration limit was reached before the check passed.
+    MaxIterations,
+    /// A nominal solve or the bounder failed.
+    NumericalError,
+}
+
+/// One iteration of [`solve_zero_order`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZeroOrderIteration {
+    /// Iteration (0-based).
+    pub iteration: usize,
+    /// T of the tightened OCP's optimum (s).
+    pub time: f64,
+    /// SQP iterations of its solve.
+    pub sqp_iterations: usize,
+    /// The check (≤ 0 passes), `None` if no tube was found.
+    pub check: Option<f64>,
+    /// `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})` (≤ 1 passes).
+    pub terminal: Option<f64>,
+}
+
+/// The outcome of [`solve_zero_order`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZeroOrder {
+    /// How it ended.
+    pub status: ZeroOrderStatus,
+    /// Why, when not solved.
+    pub message: String,
+    /// Every iteration.
+    pub iterations: Vec<ZeroOrderIteration>,
+    /// The last nominal optimum (the tube's centre).
+    pub nominal: NominalSolution,
+    /// The last law and its tube (empty if none was found).
+    pub law: Vec<FeedbackPiece>,
+    /// The tube, sampled after every RK4 step.
+    pub tube: Option<Tube>,
+}
+
+/// Runs the zero-order scheme on `spec` (path constraints as it says;
+/// `steps` makes the check cover every integrator step). `log` sees each
+/// iteration.
+pub fn solve_zero_order<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    mut log: impl FnMut(&ZeroOrderIteration),
+) -> ZeroOrder {
+    let (ns, nq) = (M::NS, M::NQ);
+    let samples = spec.pieces * spec.steps_per_piece + 1;
+    let nc = M::CONSTRAINTS.len();
+    let mut backoffs = Backoffs {
+        pieces: vec![vec![0.0; nc]; samples],
+        states: vec![vec![0.0; ns]; samples],
+        inputs: vec![
+            spec.v
+                .iter()
+                .map(|&(lo, hi)| (1.0 - settings.input_fraction) * 0.5 * (hi - lo))
+                .collect();
+            spec.pieces
+        ],
+    };
+    let mut guess: Option<Guess> = None;
+    let mut iterations = Vec::new();
+    let end = |status, message: String, iterations, nominal, law, tube| ZeroOrder {
+        status,
+        message,
+        iterations,
+        nominal,
+        law,
+        tube,
+    };
+    let limit = settings.max_iterations.max(1);
+    for iteration in 0..limit {
+        let mut tightened = spec.clone();
+        tightened.backoffs = Some(backoffs.clone());
+        let nominal = solve_nominal(model, tightened, guess.take(), &settings.sqp, 1, |_| {});
+        let mut entry = ZeroOrderIteration {
+            iteration,
+            time: nominal.time,
+            sqp_iterations: nominal.iterations,
+            check: None,
+            terminal: None,
+        };
+        if nominal.status != SqpStatus::Solved {
+            log(&entry);
+            iterations.push(entry);
+            let status = match nominal.status {
+                SqpStatus::Infeasible => ZeroOrderStatus::Infeasible,
+                _ => ZeroOrderStatus::NumericalError,
+            };
+            let message = format!(
+                "the OCP tightened by the tube of iteration {} has no solution: {}",
+                iteration.saturating_sub(1),
+                nominal.message
+            );
+            return end(status, message, iterations, nominal, Vec::new(), None);
+        }
+        let law = feedback_law(model, spec, &nominal, &settings.lqr);
+        let tube = match tube_of(model, spec, settings, &nominal, &law) {
+            Ok(tube) => tube,
+            Err(message) => {
+                log(&entry);
+                iterations.push(entry);
+                let status = ZeroOrderStatus::Infeasible;
+                return end(status, message, iterations, nominal, law, None);
+            }
+        };
+        let needed = tube_backoffs(model, spec, &tube, &law);
+        let check = check(model, spec, &nominal, &needed);
+        let terminal = terminal_ratio(&tube, &settings.terminal);
+        entry.check = Some(check);
+        entry.terminal = Some(terminal);
+        log(&entry);
+        iterations.push(entry);
+        if !terminal.is_finite() || terminal > 1.0 {
+            let message = format!(
+                "the tube ends outside E(s_T, Q_T): λ_max(Q_T^-1/2 Q(T) Q_T^-1/2) = {terminal:.3} > 1 \
+                 ({}); Q_T is out of reach of this feedback",
+                terminal_excess(&tube, &settings.terminal, ns)
+            );
+            return end(
+                ZeroOrderStatus::Infeasible,
+                message,
+                iterations,
+                nominal,
+                law,
+                Some(tube),
+            );
+        }
+        if check <= 0.0 {
+            if tube.containment > 1.0 {
+                let message = format!(
+                    "a step's tube leaves the one its Ω was computed on (containment {:.3} > 1): \
+                     raise the inflation β",
+                    tube.containment
+                );
+                let status = ZeroOrderStatus::NumericalError;
+                return end(status, message, iterations, nominal, law, Some(tube));
+            }
+            return end(
+                ZeroOrderStatus::Solved,
+                String::new(),
+                iterations,
+                nominal,
+                law,
+                Some(tube),
+            );
+        }
+        if let Some(what) = unreachable(spec, &needed) {
+            return end(
+                ZeroOrderStatus::Infeasible,
+                what,
+                iterations,
+                nominal,
+                law,
+                Some(tube),
+            );
+        }
+        backoffs = scaled(&needed, 1.0 + settings.margin);
+        guess = Guess::new(
+            spec,
+            ns,
+            nq,
+            nominal.node_s.clone(),
+            nominal.node_v.clone(),
+            nominal.time,
+        )
+        .ok();
+        if iteration + 1 == limit {
+            let message = format!("the check is {check:.3e} > 0 after {limit} iterations");
+            return end(
+                ZeroOrderStatus::MaxIterations,
+                message,
+                iterations,
+                nominal,
+                law,
+                Some(tube),
+            );
+        }
+    }
+    unreachable!("the loop returns at its last iteration")
+}
+
+/// The LQR law along a nominal optimum: its controls with the gains.
+fn feedback_law<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    nominal: &NominalSolution,
+    weights: &LqrWeights,
+) -> Vec<FeedbackPiece> {
+    let steps = spec.steps_per_piece;
+    let dt = nominal.time / (spec.pieces * steps) as f64;
+    let gains = lqr_gains(model, &nominal.fine.s, dt, steps, weights);
+    nominal
+        .node_v
+        .iter()
+        .zip(gains)
+        .map(|(v, gain)| FeedbackPiece {
+            v_ref: v.clone(),
+            gain,
+        })
+        .collect()
+}
+
+/// The tube along `law` from `E(s₀, Q(0))`, or why there is none.
+fn tube_of<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    nominal: &NominalSolution,
+    law: &[FeedbackPiece],
+) -> Result<Tube, String> {
+    let propagation = Propagation {
+        bounder: settings.bounder.clone(),
+        disturbance: settings.disturbance.clone(),
+        piece_time: nominal.time / spec.pieces as f64,
+        steps_per_piece: spec.steps_per_piece,
+        substeps: settings.substeps,
+        inflation: settings.inflation,
+        trace_weights: settings.trace_weights.clone(),
+        lambda: settings.lambda,
+        kappa: settings.kappa,
+    };
+    let s0 = &nominal.fine.s[0];
+    let tube = propagate(model, &propagation, s0, &settings.initial_shape, law)
+        .map_err(|e| format!("the bounder failed on the tube: {e}"))?;
+    let n = M::NS;
+    let bounded = |q: &[f64]| {
+        q.iter().all(|v| v.is_finite())
+            && nalgebra::DMatrix::from_row_slice(n, n, q)
+                .cholesky()
+                .is_some()
+    };
+    if let Some(j) = tube.shape.iter().position(|q| !bounded(q)) {
+        return Err(format!(
+            "the tube of the LQR law diverges at t = {:.3} s (Q not finite and positive definite)",
+            tube.t[j]
+        ));
+    }
+    Ok(tube)
+}
+
+/// The backoffs the tube needs at every sample.
+pub fn tube_backoffs<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    tube: &Tube,
+    law: &[FeedbackPiece],
+) -> Backoffs {
+    let (ns, nq) = (M::NS, M::NQ);
+    let nc = M::CONSTRAINTS.len();
+    let steps = spec.steps_per_piece;
+    let w0 = vec![0.0; M::NW];
+    let mut cjac = vec![0.0; nc * ns];
+    let quad = |q: &[f64], g: &[f64]| -> f64 {
+        let mut v = 0.0;
+        for a in 0..ns {
+            for b in 0..ns {
+                v += g[a] * q[a * ns + b] * g[b];
+            }
+        }
+        v.max(0.0).sqrt()
+    };
+    let last_step = tube.omega_c.len() - 1;
+    let mut pieces = Vec::with_capacity(tube.q.len());
+    let mut states = Vec::with_capacity(tube.q.len());
+    for (j, (q, shape)) in tube.q.iter().zip(&tube.shape).enumerate() {
+        model.constraint_jac(q, &w0, &mut cjac);
+        // Ω_c of the steps that end and start at sample j.
+        let omega = |i: usize| {
+            let before = tube.omega_c[j.saturating_sub(1).min(last_step)][i];
+            before.max(tube.omega_c[j.min(last_step)][i])
+        };
+        pieces.push(
+            (0..nc)
+                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega(i))
+                .collect(),
+        );
+        states.push((0..ns).map(|i| shape[i * ns + i].max(0.0).sqrt()).collect());
+    }
+    let inputs = law
+        .iter()
+        .enumerate()
+        .map(|(k, piece)| {
+            (0..nq)
+                .map(|i| {
+                    let row = &piece.gain[i * ns..(i + 1) * ns];
+                    (k * steps..=(k + 1) * steps)
+                        .map(|j| quad(&tube.shape[j], row))
+                        .fold(0.0, f64::max)
+                })
+                .collect()
+        })
+        .collect();
+    Backoffs {
+        pieces,
+        states,
+        inputs,
+    }
+}
+
+/// The largest violation of the constraints tightened by `backoffs` along
+/// the nominal optimum's samples, as a fraction of each constraint's range
+/// (piece: of its strength; bound: of its width, or absolute if one-sided).
+/// Only the rows the OCP imposes count (all of them with `steps`).
+fn check<M: Model>(model: &M, spec: &OcpSpec, nominal: &NominalSolution, b: &Backoffs) -> f64 {
+    let (ns, nq) = (M::NS, M::NQ);
+    let scale = piece_scales(model);
+    let mut c = vec![0.0; M::CONSTRAINTS.len()];
+    let w0 = vec![0.0; M::NW];
+    let bounds = spec.state_bounds();
+    let steps = spec.steps_per_piece;
+    let mut worst = f64::NEG_INFINITY;
+    let imposed = |j: usize| match spec.path_constraints {
+        crate::ocp::PathConstraints::Steps => true,
+        _ => j % steps == 0,
+    };
+    for (j, s) in nominal
+        .fine
+        .s
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| imposed(*j))
+    {
+        model.constraints(s, &w0, &mut c);
+        for (i, ci) in c.iter().enumerate() {
+            worst = worst.max((ci + b.pieces[j][i]) * scale[i]);
+        }
+        for (i, &(lo, hi)) in bounds.iter().enumerate().take(ns) {
+            let width = if (hi - lo).is_finite() { hi - lo } else { 1.0 };
+            let d = b.states[j][i];
+            worst = worst
+                .max((s[i] + d - hi) / width)
+                .max((lo - s[i] + d) / width);
+        }
+    }
+    for (k, v) in nominal.node_v.iter().enumerate() {
+        for i in 0..nq {
+            let (lo, hi) = spec.v[i];
+            let d = b.inputs[k][i];
+            worst = worst
+                .max((v[i] + d - hi) / (hi - lo))
+                .max((lo - v[i] + d) / (hi - lo));
+        }
+    }
+    worst
+}
+
+/// Why no trajectory can meet these backoffs, if that is clear already: a
+/// backoff wider than its range.
+fn unreachable(spec: &OcpSpec, b: &Backoffs) -> Option<String> {
+    let names = ["θ", "θ̇", "u"];
+    let nq = spec.v.len();
+    for (j, states) in b.states.iter().enumerate() {
+        for (i, &(lo, hi)) in spec.state_bounds().iter().enumerate() {
+            if 2.0 * states[i] > hi - lo {
+                return Some(format!(
+                    "the tube is wider than the bounds of {}{} at sample {j}: semi-axis {:.3} against [{lo}, {hi}]",
+                    names[i / nq],
+                    i % nq + 1,
+                    states[i]
+                ));
+            }
+        }
+    }
+    for (k, inputs) in b.inputs.iter().enumerate() {
+        for (i, &(lo, hi)) in spec.v.iter().enumerate() {
+            if 2.0 * inputs[i] > hi - lo {
+                return Some(format!(
+                    "the feedback needs more than the input range on piece {k}: √(KᵢQKᵢᵀ) = {:.3} against v{} ∈ [{lo}, {hi}]",
+                    inputs[i],
+                    i + 1
+                ));
+            }
+        }
+    }
+    None
+}
+
+fn scaled(b: &Backoffs, factor: f64) -> Backoffs {
+    let s = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        rows.iter()
+            .map(|r| r.iter().map(|v| v * factor).collect())
+            .collect()
+    };
+    Backoffs {
+        pieces: s(&b.pieces),
+        states: s(&b.states),
+        inputs: s(&b.inputs),
+    }
+}
+
+/// `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})` of the tube's last sample: ≤ 1 iff
+/// `Q(T) ⪯ Q_T`.
+pub fn terminal_ratio(tube: &Tube, terminal: &[f64]) -> f64 {
+    containment(terminal, tube.shape.last().expect("a sample"), 0.0)
+}
+
+/// The components whose terminal semi-axis exceeds Q_T's, for messages.
+fn terminal_excess(tube: &Tube, terminal: &[f64], n: usize) -> String {
+    let q = tube.shape.last().expect("a sample");
+    let over: Vec<String> = (0..n)
+        .filter(|&i| q[i * n + i] > terminal[i * n + i])
+        .map(|i| {
+            format!(
+                "s{}: √Q(T) = {:.3} > √Q_T = {:.3}",
+                i + 1,
+                q[i * n + i].sqrt(),
+                terminal[i * n + i].sqrt()
+            )
+        })
+        .collect();
+    if over.is_empty() {
+        "every diagonal entry fits; the excess is off the diagonal".into()
+    } else {
+        over.join(", ")
+    }
+}
