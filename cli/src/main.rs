@@ -4,6 +4,7 @@ mod eval;
 mod expand;
 mod figures;
 mod nominal;
+mod robust;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +28,9 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Solve the nominal time-optimal OCP of a scenario; write JSON, CSV and figures.
     Nominal(nominal::NominalArgs),
+    /// Solve the robust time-optimal problem of a scenario's `[robust]`
+    /// table; write robust.json, the tube as CSV and figures.
+    Robust(robust::RobustArgs),
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -39,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => eval::run(&args),
         Command::Nominal(args) => nominal::run(&args),
+        Command::Robust(args) => robust::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

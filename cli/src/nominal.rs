@@ -76,36 +76,39 @@ fn read_guess<M: Model>(path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
 
 /// Runs `vitrum nominal`.
 pub fn run(args: &NominalArgs) -> Result<(), String> {
-    let (scenario, text) = match &args.scenario {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| {
-                ScenarioError::Read {
-                    path: path.clone(),
-                    source,
-                }
-                .to_string()
-            })?;
-            let name = path.display().to_string();
-            (
-                Scenario::from_toml_str(&text, &name).map_err(|e| e.to_string())?,
-                text,
-            )
-        }
-        None => {
-            let text = vitrum_models::YOUBOT_GLASS_SCENARIO;
-            let scenario =
-                Scenario::from_toml_str(text, BUILT_IN_SCENARIO).map_err(|e| e.to_string())?;
-            (scenario, text.to_owned())
-        }
-    };
+    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
     match scenario.model.as_str() {
         "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
         other => Err(unknown_model(&scenario, &text, other)),
     }
 }
 
+/// The scenario file at `path` (default: the built-in case study) and its text.
+pub fn load_scenario(path: Option<&Path>) -> Result<(Scenario, String), String> {
+    match path {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|source| {
+                ScenarioError::Read {
+                    path: path.to_owned(),
+                    source,
+                }
+                .to_string()
+            })?;
+            let name = path.display().to_string();
+            let scenario = Scenario::from_toml_str(&text, &name).map_err(|e| e.to_string())?;
+            Ok((scenario, text))
+        }
+        None => {
+            let text = vitrum_models::YOUBOT_GLASS_SCENARIO;
+            let scenario =
+                Scenario::from_toml_str(text, BUILT_IN_SCENARIO).map_err(|e| e.to_string())?;
+            Ok((scenario, text.to_owned()))
+        }
+    }
+}
+
 /// The located error for a `model = "…"` that is not built in.
-fn unknown_model(scenario: &Scenario, text: &str, name: &str) -> String {
+pub fn unknown_model(scenario: &Scenario, text: &str, name: &str) -> String {
     let path = scenario.source_path().unwrap_or("<scenario>");
     let message = format!(
         "model: unknown model `{name}` (built-in models: {})",
@@ -233,14 +236,14 @@ fn progress(log: &IterationLog) {
     );
 }
 
-fn status_name(status: SqpStatus) -> String {
+pub fn status_name(status: SqpStatus) -> String {
     serde_json::to_value(status)
         .ok()
         .and_then(|v| v.as_str().map(str::to_owned))
         .unwrap_or_else(|| format!("{status:?}"))
 }
 
-fn measure_index<M: Model>(name: &str) -> Option<usize> {
+pub fn measure_index<M: Model>(name: &str) -> Option<usize> {
     M::MEASURES.iter().position(|m| *m == name)
 }
 
@@ -311,7 +314,7 @@ fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Valu
 }
 
 /// The rows with `-0` written as `0`.
-fn tidy(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
+pub fn tidy(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
     rows.iter()
         .map(|r| r.iter().map(|x| x + 0.0).collect())
         .collect()
@@ -349,12 +352,12 @@ fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> St
     text
 }
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
+pub fn write(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
 
 /// Display name of a measure: `sigma_x` → `σx`.
-fn pretty(name: &str) -> String {
+pub fn pretty(name: &str) -> String {
     match name.strip_prefix("sigma_") {
         Some(rest) => format!("σ{rest}"),
         None => name.to_owned(),
@@ -491,7 +494,7 @@ fn bound_levels(symbol: &str, bounds: &[Excursion]) -> Vec<Level> {
 }
 
 /// A number with at most 4 significant digits, without trailing zeros.
-fn short(x: f64) -> String {
+pub fn short(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }

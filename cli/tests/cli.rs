@@ -374,3 +374,85 @@ fn nominal_reports_bad_scenarios_with_their_place() {
     assert!(stderr.contains("cannot read the scenario file"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn robust_writes_json_csv_and_figures() {
+    let dir = temp_dir("robust");
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = vitrum(&["robust", "--out", out.to_str().unwrap()]);
+    assert!(ok, "vitrum robust failed: {stderr}");
+    assert!(stdout.contains("status: solved"), "{stdout}\n{stderr}");
+    assert!(stderr.contains("zero-order scheme"), "{stderr}");
+    let text = std::fs::read_to_string(out.join("robust.json")).expect("robust.json");
+    let v: Value = serde_json::from_str(&text).expect("one JSON object");
+    for key in [
+        "status",
+        "message",
+        "T",
+        "T_nominal",
+        "price",
+        "iterations",
+        "omega_iterations",
+        "solve_seconds",
+        "kkt_residual",
+        "containment",
+        "tau",
+        "Q_w",
+        "Q_T",
+        "epsilon",
+        "nodes",
+        "intervals",
+    ] {
+        assert!(v.get(key).is_some(), "missing `{key}` in robust.json");
+    }
+    let (t, t_nominal) = (v["T"].as_f64().unwrap(), v["T_nominal"].as_f64().unwrap());
+    assert!(t > t_nominal, "robust T {t} ≤ nominal {t_nominal}");
+    assert!((v["price"].as_f64().unwrap() - (t / t_nominal - 1.0)).abs() < 1e-12);
+    assert!(v["containment"].as_f64().unwrap() <= 1.0);
+    let shape = |x: &Value| -> (usize, usize) {
+        let rows = x.as_array().unwrap();
+        (rows.len(), rows[0].as_array().unwrap().len())
+    };
+    assert_eq!(shape(&v["Q_w"]), (3, 3));
+    assert_eq!(shape(&v["Q_T"]), (9, 9));
+    let nodes = v["nodes"].as_array().unwrap();
+    assert_eq!(nodes.len(), 11);
+    for node in nodes {
+        assert_eq!(node["q"].as_array().unwrap().len(), 9);
+        assert_eq!(shape(&node["Q"]), (9, 9));
+        assert_eq!(shape(&node["omega_n"]), (9, 9));
+    }
+    assert!((nodes[10]["t"].as_f64().unwrap() - t).abs() < 1e-9);
+    let intervals = v["intervals"].as_array().unwrap();
+    assert_eq!(intervals.len(), 10);
+    for piece in intervals {
+        assert_eq!(piece["v_ref"].as_array().unwrap().len(), 3);
+        assert_eq!(shape(&piece["K"]), (3, 9));
+        assert!(piece["lambda"].as_f64().unwrap() > 0.0);
+        assert!(piece["kappa"].as_f64().unwrap() > 0.0);
+    }
+    // The tube CSV: a row per integrator step; at each, the strain at the
+    // centre lies below its bound less the tube's backoff.
+    let csv = std::fs::read_to_string(out.join("robust_tube.csv")).expect("robust_tube.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (sx, bound) = (column("sigma_x"), column("sigma_x_tightened_bound"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 101);
+    for row in &rows {
+        assert!(
+            row[sx] <= row[bound] + 1e-6 * 45e3,
+            "σx {} above {}",
+            row[sx],
+            row[bound]
+        );
+    }
+    for stem in ["robust_sigma", "robust_theta"] {
+        for ext in ["png", "svg"] {
+            assert!(out.join(format!("{stem}.{ext}")).is_file(), "{stem}.{ext}");
+        }
+    }
+}

@@ -1,0 +1,344 @@
+//! `vitrum robust`: the robust time-optimal problem of a scenario's
+//! `[robust]` table by the zero-order scheme (docs/robust.md); writes
+//! `robust.json`, the tube at every integrator step as CSV, and figures.
+
+use crate::figures::{self, Figure, Level, Series};
+use crate::nominal::{load_scenario, pretty, short, tidy, unknown_model, write};
+use clap::Args;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+use vitrum::Model;
+use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
+use vitrum::scenario::Scenario;
+use vitrum::sqp::SqpStatus;
+use vitrum::tube::bounder::Bounder;
+use vitrum::tube::propagate::Tube;
+use vitrum::tube::zero_order::{
+    ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
+    tube_backoffs,
+};
+
+/// Arguments of `vitrum robust`.
+#[derive(Args)]
+pub struct RobustArgs {
+    /// The scenario file (TOML) with a `[robust]` table; default: the
+    /// built-in youBot + glass case study.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Directory for robust.json, robust_tube.csv and the figures.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Runs `vitrum robust`.
+pub fn run(args: &RobustArgs) -> Result<(), String> {
+    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
+    match scenario.model.as_str() {
+        "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
+        other => Err(unknown_model(&scenario, &text, other)),
+    }
+}
+
+fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &RobustArgs) -> Result<(), String> {
+    let (spec, settings) = scenario
+        .resolve_robust(&mut model)
+        .map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
+    let source = scenario.source_path().unwrap_or("<scenario>");
+    eprintln!(
+        "vitrum robust: {} ({source}), N = {} pieces × {} RK4 steps, zero-order scheme, bounder: {}",
+        scenario.model,
+        spec.pieces,
+        spec.steps_per_piece,
+        bounder_name(&settings.bounder)
+    );
+    eprintln!("nominal optimum of the same scenario …");
+    let nominal = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {});
+    let t_nominal = (nominal.status == SqpStatus::Solved).then_some(nominal.time);
+    eprintln!(
+        "  T_nominal = {}",
+        t_nominal.map_or_else(
+            || format!("none ({})", nominal.message),
+            |t| format!("{t:.6} s")
+        )
+    );
+    eprintln!(
+        "{:>4}  {:>10}  {:>5}  {:>11}  {:>9}  {:>8}",
+        "iter", "T", "sqp", "check", "Q(T)/Q_T", "seconds"
+    );
+    let started = Instant::now();
+    let result = solve_zero_order(&model, &spec, &settings, |it| {
+        progress(it, started.elapsed().as_secs_f64())
+    });
+    let solve_seconds = started.elapsed().as_secs_f64();
+
+    let backoffs = result
+        .tube
+        .as_ref()
+        .map(|tube| tube_backoffs(&model, &spec, tube, &result.law));
+    let report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
+    let json_path = args.out.join("robust.json");
+    let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    write(&json_path, &(json_text + "\n"))?;
+    let mut written = vec![json_path];
+    if let (Some(tube), Some(backoffs)) = (&result.tube, &backoffs) {
+        let csv_path = args.out.join("robust_tube.csv");
+        write(&csv_path, &tube_csv(&model, tube, backoffs))?;
+        written.push(csv_path);
+        for (stem, figure) in figures_of(&model, tube, backoffs) {
+            written.extend(figures::render(&figure, &args.out, stem)?);
+        }
+    }
+    println!("status: {}", status_name(result.status));
+    if !result.message.is_empty() {
+        println!("  {}", result.message);
+    }
+    if let Some(t) = t_nominal
+        && result.status == ZeroOrderStatus::Solved
+    {
+        println!(
+            "T = {:.6} s against T_nominal = {t:.6} s: price {:+.2} %",
+            result.nominal.time,
+            100.0 * (result.nominal.time / t - 1.0)
+        );
+    }
+    println!(
+        "{} iterations in {solve_seconds:.1} s",
+        result.iterations.len()
+    );
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    println!("wrote {}", files.join(", "));
+    Ok(())
+}
+
+fn bounder_name(b: &Bounder) -> &'static str {
+    match b {
+        Bounder::Interval(_) => "interval (certified)",
+        Bounder::Optimised(_) => "optimised (not certified)",
+        Bounder::Paper => "paper",
+    }
+}
+
+fn status_name(s: ZeroOrderStatus) -> &'static str {
+    match s {
+        ZeroOrderStatus::Solved => "solved",
+        ZeroOrderStatus::Infeasible => "infeasible",
+        ZeroOrderStatus::MaxIterations => "max-iterations",
+        ZeroOrderStatus::NumericalError => "numerical-error",
+    }
+}
+
+fn progress(it: &ZeroOrderIteration, seconds: f64) {
+    let opt = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.3e}"));
+    eprintln!(
+        "{:>4}  {:>10.6}  {:>5}  {:>11}  {:>9}  {:>8.1}",
+        it.iteration,
+        it.time,
+        it.sqp_iterations,
+        opt(it.check),
+        opt(it.terminal),
+        seconds
+    );
+}
+
+/// `robust.json` (keys in docs/robust.md).
+fn report_json<M: Model>(
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    result: &ZeroOrder,
+    t_nominal: Option<f64>,
+    solve_seconds: f64,
+) -> Value {
+    let (n, steps) = (M::NS, spec.steps_per_piece);
+    let solved = result.status == ZeroOrderStatus::Solved;
+    let time = result.nominal.time;
+    let rows = |m: &[f64], k: usize| -> Vec<Vec<f64>> {
+        tidy(&m.chunks(k).map(<[f64]>::to_vec).collect::<Vec<_>>())
+    };
+    let last = result.iterations.last();
+    let (nodes, intervals) = match &result.tube {
+        Some(tube) => {
+            let nodes: Vec<Value> = (0..=spec.pieces)
+                .map(|k| {
+                    let j = k * steps;
+                    let step = j.min(tube.omega_n.len() - 1);
+                    json!({
+                        "t": tube.t[j],
+                        "q": tidy(std::slice::from_ref(&tube.q[j]))[0],
+                        "Q": rows(&tube.shape[j], n),
+                        "omega_n": rows(&tube.omega_n[step], n),
+                    })
+                })
+                .collect();
+            let intervals: Vec<Value> = result
+                .law
+                .iter()
+                .enumerate()
+                .map(|(k, piece)| {
+                    let mean = |v: &[f64]| {
+                        v[k * steps..(k + 1) * steps].iter().sum::<f64>() / steps as f64
+                    };
+                    json!({
+                        "v_ref": piece.v_ref,
+                        "K": rows(&piece.gain, n),
+                        "lambda": mean(&tube.lambda),
+                        "kappa": mean(&tube.kappa),
+                        "lambda_steps": &tube.lambda[k * steps..(k + 1) * steps],
+                        "kappa_steps": &tube.kappa[k * steps..(k + 1) * steps],
+                    })
+                })
+                .collect();
+            (json!(nodes), json!(intervals))
+        }
+        None => (Value::Null, Value::Null),
+    };
+    let iterations: Vec<Value> = result
+        .iterations
+        .iter()
+        .map(|it| json!({"T": it.time, "sqp_iterations": it.sqp_iterations, "check": it.check, "terminal": it.terminal}))
+        .collect();
+    json!({
+        "status": status_name(result.status),
+        "message": result.message,
+        "scheme": "zero-order",
+        "bounder": bounder_name(&settings.bounder),
+        "T": solved.then_some(time),
+        "T_nominal": t_nominal,
+        "price": t_nominal.filter(|_| solved).map(|t| time / t - 1.0),
+        "iterations": result.iterations.len(),
+        "omega_iterations": result.iterations.iter().filter(|it| it.check.is_some()).count(),
+        "solve_seconds": solve_seconds,
+        "kkt_residual": result.nominal.kkt_residual,
+        "containment": result.tube.as_ref().map(|t| t.containment),
+        "check": last.and_then(|it| it.check),
+        "terminal": last.and_then(|it| it.terminal),
+        "tau": M::MEASURES.iter().position(|m| *m == "sigma_x").map(|k| result.nominal.bounds[k]),
+        "Q_w": rows(&settings.disturbance, M::NW),
+        "Q_T": rows(&settings.terminal, n),
+        "epsilon": settings.initial_shape[0],
+        "nodes": nodes,
+        "intervals": intervals,
+        "history": iterations,
+    })
+}
+
+/// Per measure, the largest backoff of its pieces at each sample.
+fn measure_backoffs<M: Model>(b: &Backoffs) -> Vec<Vec<f64>> {
+    b.pieces
+        .iter()
+        .map(|pieces| {
+            M::MEASURES
+                .iter()
+                .map(|m| {
+                    M::CONSTRAINTS
+                        .iter()
+                        .zip(pieces)
+                        .filter(|(c, _)| c.split('[').next() == Some(m))
+                        .map(|(_, v)| *v)
+                        .fold(0.0, f64::max)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn measures_at<M: Model>(model: &M, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let w0 = vec![0.0; M::NW];
+    let (mut m, mut b) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
+    model.measures(q, &w0, &mut m);
+    model.bounds(q, &w0, &mut b);
+    (m, b)
+}
+
+/// `robust_tube.csv`: per sample t, q, √diag Q, and per measure its value
+/// at the centre and its bound less the tube's backoff.
+fn tube_csv<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> String {
+    let n = M::NS;
+    let mut out = String::from("t");
+    for i in 0..n {
+        write!(out, ",q{i}").unwrap();
+    }
+    for i in 0..n {
+        write!(out, ",semi_axis{i}").unwrap();
+    }
+    for m in M::MEASURES {
+        write!(out, ",{m},{m}_tightened_bound").unwrap();
+    }
+    out.push('\n');
+    let backoff = measure_backoffs::<M>(b);
+    for (j, q) in tube.q.iter().enumerate() {
+        write!(out, "{}", tube.t[j]).unwrap();
+        for v in q {
+            write!(out, ",{v}").unwrap();
+        }
+        for i in 0..n {
+            write!(out, ",{}", tube.shape[j][i * n + i].max(0.0).sqrt()).unwrap();
+        }
+        let (m, bound) = measures_at(model, q);
+        for k in 0..m.len() {
+            write!(out, ",{},{}", m[k], bound[k] - backoff[j][k]).unwrap();
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Fig. 4 (each strain at the tube's centre with its band `± backoff`
+/// against τ) and the joint angles with their tube band.
+fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static str, Figure)> {
+    let (n, nq) = (M::NS, M::NQ);
+    let backoff = measure_backoffs::<M>(b);
+    let measures: Vec<(Vec<f64>, Vec<f64>)> =
+        tube.q.iter().map(|q| measures_at(model, q)).collect();
+    let band = |name: String, centre: &dyn Fn(usize) -> f64, width: &dyn Fn(usize) -> f64| {
+        let line = |sign: f64, label: String| Series {
+            name: label,
+            points: (0..tube.t.len())
+                .map(|j| (tube.t[j], centre(j) + sign * width(j)))
+                .collect(),
+            markers: Vec::new(),
+        };
+        [
+            line(0.0, name.clone()),
+            line(1.0, format!("{name} + band")),
+            line(-1.0, format!("{name} − band")),
+        ]
+    };
+    let mut strain = Vec::new();
+    for (k, m) in M::MEASURES.iter().enumerate() {
+        strain.extend(band(pretty(m), &|j| 1e-3 * measures[j].0[k], &|j| {
+            1e-3 * backoff[j][k]
+        }));
+    }
+    let tau = 1e-3 * measures[0].1[0];
+    let sigma = Figure {
+        caption: "Strains at the tube's centre with their uncertainty band, against τ".into(),
+        x_label: "t (s)".into(),
+        y_label: "σ (kPa)".into(),
+        series: strain,
+        levels: vec![Level {
+            name: format!("τ = {} kPa", short(tau)),
+            y: tau,
+            series: None,
+        }],
+        marker_label: None,
+    };
+    let mut angles = Vec::new();
+    for i in 0..nq {
+        angles.extend(band(format!("θ{}", i + 1), &|j| tube.q[j][i], &|j| {
+            tube.shape[j][i * n + i].max(0.0).sqrt()
+        }));
+    }
+    let theta = Figure {
+        caption: "Joint angles at the tube's centre with the tube's semi-axes".into(),
+        x_label: "t (s)".into(),
+        y_label: "θ (rad)".into(),
+        series: angles,
+        levels: Vec::new(),
+        marker_label: None,
+    };
+    vec![("robust_sigma", sigma), ("robust_theta", theta)]
+}
