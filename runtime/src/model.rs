@@ -37,8 +37,10 @@ pub trait Parameters: Clone + Default + core::fmt::Debug {
 ///
 /// Every function writes into a caller-provided slice (no allocation) and
 /// panics if a slice has the wrong length (a programming error). Matrices are
-/// row-major. `z = (s, w)` is the variable of the Hessians.
-pub trait Model {
+/// row-major. `z = (s, w)` is the variable of the Hessians. A model is
+/// shared between threads (the bounder's rows, Monte Carlo runs), hence
+/// `Sync`.
+pub trait Model: Sync {
     /// The parameter struct generated from the spec.
     type Params: Parameters;
     /// The model's name in the spec.

@@ -11,7 +11,7 @@ use vitrum_scalar::Scalar;
 /// The bounders only ever need these three functions, so hand-written maps
 /// (tests) and model adapters ([`Dynamics`], [`ConstraintPieces`]) are
 /// treated alike. Every output is written into a caller-provided slice.
-pub trait SmoothMap {
+pub trait SmoothMap: Sync {
     /// Input dimension n.
     fn dim(&self) -> usize;
     /// Number of components m.

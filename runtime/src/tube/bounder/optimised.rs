@@ -20,6 +20,7 @@ use super::rigorous::symmetric_eigen;
 use nalgebra::DMatrix;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Settings of [`Bounder::Optimised`](super::Bounder::Optimised).
@@ -64,12 +65,15 @@ pub(super) fn bound_rows<G: SmoothMap>(
     domain: &Domain,
     settings: &OptimisedSettings,
 ) -> Vec<f64> {
-    let mut search = Remainder::new(g, domain);
     let n = domain.dim();
     let mut hessians = vec![0.0; g.rows() * n * n];
     g.hessians(&domain.centre, &mut hessians);
+    // Rows in parallel: each has its own seeds, so the bound does not depend
+    // on the threads.
     (0..g.rows())
+        .into_par_iter()
         .map(|i| {
+            let mut search = Remainder::new(g, domain);
             let h = DMatrix::from_row_slice(n, n, &hessians[i * n * n..][..n * n]);
             let a = domain.factor.transpose() * h * &domain.factor;
             let eig = symmetric_eigen(&a);
