@@ -5,6 +5,9 @@
 use crate::figures::{self, Figure, Level, Series};
 use crate::nominal::{load_scenario, pretty, short, tidy, unknown_model, write};
 use clap::Args;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -14,6 +17,7 @@ use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::SqpStatus;
 use vitrum::tube::bounder::Bounder;
+use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
 use vitrum::tube::propagate::Tube;
 use vitrum::tube::zero_order::{
     ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
@@ -30,6 +34,11 @@ pub struct RobustArgs {
     /// Directory for robust.json, robust_tube.csv and the figures.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// After a solve, simulate this many runs of the tube's law on the
+    /// nonlinear plant under w(t) ∈ W (in parallel; `monte_carlo` in
+    /// robust.json).
+    #[arg(long, default_value_t = 0)]
+    monte_carlo: usize,
 }
 
 /// Runs `vitrum robust`.
@@ -41,7 +50,11 @@ pub fn run(args: &RobustArgs) -> Result<(), String> {
     }
 }
 
-fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &RobustArgs) -> Result<(), String> {
+fn solve<M: Model + Sync>(
+    mut model: M,
+    scenario: &Scenario,
+    args: &RobustArgs,
+) -> Result<(), String> {
     let (spec, settings) = scenario
         .resolve_robust(&mut model)
         .map_err(|e| e.to_string())?;
@@ -79,7 +92,27 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &RobustArgs) -> Resu
         .tube
         .as_ref()
         .map(|tube| tube_backoffs(&model, &spec, tube, &result.law));
-    let report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
+    let mut report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
+    if let (Some(tube), true) = (&result.tube, args.monte_carlo > 0) {
+        let plant = Plant::new(
+            &model,
+            &spec,
+            tube,
+            &result.law,
+            settings.substeps,
+            &settings.disturbance,
+        )
+        .ok_or("the tube's Q or Q_w is not positive definite: no Monte Carlo")?;
+        let summary = monte_carlo(&plant, args.monte_carlo);
+        println!(
+            "Monte Carlo: {} runs, {} left the tube, {} violated a constraint; largest (s − q)ᵀQ⁻¹(s − q) = {:.3}",
+            args.monte_carlo,
+            summary["escapes"],
+            summary["violations"],
+            summary["worst_excursion"].as_f64().unwrap_or(f64::NAN)
+        );
+        report["monte_carlo"] = summary;
+    }
     let json_path = args.out.join("robust.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write(&json_path, &(json_text + "\n"))?;
@@ -341,4 +374,32 @@ fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static s
         marker_label: None,
     };
     vec![("robust_sigma", sigma), ("robust_theta", theta)]
+}
+
+/// `runs` runs of the law, cycling through [`Noise::CAMPAIGN`], run k
+/// seeded by k (reproducible whatever the threads), with a progress bar.
+fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
+    let bar = indicatif::ProgressBar::new(runs as u64).with_style(
+        indicatif::ProgressStyle::with_template("Monte Carlo {bar:40} {pos}/{len} ({eta})")
+            .expect("a valid template"),
+    );
+    let worst: Vec<RunWorst> = (0..runs)
+        .into_par_iter()
+        .map(|k| {
+            let mut r = ChaCha8Rng::seed_from_u64(k as u64);
+            let w = plant.run(Noise::CAMPAIGN[k % Noise::CAMPAIGN.len()], &mut r);
+            bar.inc(1);
+            w
+        })
+        .collect();
+    bar.finish_and_clear();
+    let all = worst.iter().fold(RunWorst::NONE, |a, &b| a.max(b));
+    json!({
+        "runs": runs,
+        "noises": Noise::CAMPAIGN.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>(),
+        "escapes": worst.iter().filter(|w| w.excursion > 1.0).count(),
+        "violations": worst.iter().filter(|w| w.violation > 0.0).count(),
+        "worst_excursion": all.excursion,
+        "worst_violation": all.violation,
+    })
 }

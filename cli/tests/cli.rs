@@ -379,7 +379,13 @@ fn nominal_reports_bad_scenarios_with_their_place() {
 fn robust_writes_json_csv_and_figures() {
     let dir = temp_dir("robust");
     let out = dir.join("out");
-    let (ok, stdout, stderr) = vitrum(&["robust", "--out", out.to_str().unwrap()]);
+    let (ok, stdout, stderr) = vitrum(&[
+        "robust",
+        "--out",
+        out.to_str().unwrap(),
+        "--monte-carlo",
+        "70",
+    ]);
     assert!(ok, "vitrum robust failed: {stderr}");
     assert!(stdout.contains("status: solved"), "{stdout}\n{stderr}");
     assert!(stderr.contains("zero-order scheme"), "{stderr}");
@@ -405,6 +411,14 @@ fn robust_writes_json_csv_and_figures() {
     ] {
         assert!(v.get(key).is_some(), "missing `{key}` in robust.json");
     }
+    let mc = &v["monte_carlo"];
+    assert_eq!(mc["runs"], 70);
+    assert_eq!(
+        (mc["escapes"].as_u64(), mc["violations"].as_u64()),
+        (Some(0), Some(0)),
+        "{mc}"
+    );
+    assert!(mc["worst_excursion"].as_f64().unwrap() <= 1.0);
     let (t, t_nominal) = (v["T"].as_f64().unwrap(), v["T_nominal"].as_f64().unwrap());
     assert!(t > t_nominal, "robust T {t} ≤ nominal {t_nominal}");
     assert!((v["price"].as_f64().unwrap() - (t / t_nominal - 1.0)).abs() < 1e-12);
