@@ -43,7 +43,11 @@ fn bad_robust_entries_are_located_errors() {
             "disturbance = [0.0625, -0.01, 0.0625]",
             "not positive definite",
         ),
-        ("disturbance", "disturbance = [0.0625, 0.0625]", "needs 3 numbers"),
+        (
+            "disturbance",
+            "disturbance = [0.0625, 0.0625]",
+            "needs 3 numbers",
+        ),
         (
             "terminal",
             "terminal = [[1, 0.5, 0, 0, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0, 0, 0, 0], \
@@ -73,12 +77,19 @@ fn a_scenario_without_a_robust_table_says_so() {
     let cut = text.find("\n[robust]").unwrap();
     let found = errors(&text[..cut]);
     assert_eq!(found[0].field, "robust");
-    assert!(found[0].message.contains("no [robust] table"), "{}", found[0]);
+    assert!(
+        found[0].message.contains("no [robust] table"),
+        "{}",
+        found[0]
+    );
 }
 
 #[test]
 fn an_unreachable_terminal_ellipsoid_is_infeasible_with_the_components() {
-    let text = with_line("terminal", "terminal = [1e-4, 1e-4, 1e-4, 4, 4, 4, 4, 4, 4]");
+    let text = with_line(
+        "terminal",
+        "terminal = [1e-4, 1e-4, 1e-4, 4, 4, 4, 4, 4, 4]",
+    );
     let scenario = Scenario::from_toml_str(&text, "s.toml").unwrap();
     let mut model = YoubotGlass::default();
     let (spec, mut settings) = scenario.resolve_robust(&mut model).unwrap();

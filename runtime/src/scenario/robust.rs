@@ -80,6 +80,9 @@ pub struct RobustTable {
     /// The OCP's backoffs are the tube's times `1 + margin`.
     #[serde(default = "default_margin")]
     pub margin: f64,
+    /// The zero-order scheme stops once T moves by at most this fraction.
+    #[serde(default = "default_time_tolerance")]
+    pub time_tolerance: f64,
     /// Iterations of the zero-order scheme.
     #[serde(default = "default_iterations")]
     pub max_iterations: usize,
@@ -102,6 +105,9 @@ fn default_input_fraction() -> f64 {
 }
 fn default_margin() -> f64 {
     0.02
+}
+fn default_time_tolerance() -> f64 {
+    0.01
 }
 fn default_iterations() -> usize {
     12
@@ -174,6 +180,12 @@ impl Scenario {
                 format!("needs 0 ≤ margin < inf, got {}", r.margin),
             );
         }
+        if !(r.time_tolerance > 0.0 && r.time_tolerance.is_finite()) {
+            errors.at_value(
+                "robust.time_tolerance".into(),
+                format!("needs 0 < tolerance < inf, got {}", r.time_tolerance),
+            );
+        }
         if r.max_iterations < 1 {
             errors.at_value(
                 "robust.max_iterations".into(),
@@ -206,6 +218,7 @@ impl Scenario {
             },
             input_fraction: r.input_fraction,
             margin: r.margin,
+            time_tolerance: r.time_tolerance,
             max_iterations: r.max_iterations,
             sqp: SqpSettings::default(),
         };

@@ -8,8 +8,11 @@
 //! input bound (the rows of (11)–(13) less the nominal values). It stops
 //! when the last optimum meets the constraints tightened by *its own*
 //! tube's backoffs (the *check*, a fraction of each constraint's range;
-//! ≤ 0 passes) and the tube ends inside `E(s_T, Q_T)`: then the tube is one
-//! of Theorem 1 for that law and every tightened constraint holds at every
+//! ≤ 0 passes), T has settled (it moved by at most `time_tolerance` since
+//! an iteration that was itself tightened by a tube), the tube ends inside
+//! `E(s_T, Q_T)` and every step's tube lies inside the one its Ω was
+//! computed on (`containment`): then the tube is one of Theorem 1 for that
+//! law and every tightened constraint holds at every
 //! step — a feasible point of (14) with K, λ, κ fixed, as valid as the
 //! bounder's Ω.
 //!
@@ -53,6 +56,9 @@ pub struct ZeroOrderSettings {
     pub input_fraction: f64,
     /// The OCP's backoffs are the tube's times `1 + margin`.
     pub margin: f64,
+    /// The scheme stops once T changes by at most this fraction between
+    /// iterations (and the check passes).
+    pub time_tolerance: f64,
     /// Iteration limit (at least one iteration runs).
     pub max_iterations: usize,
     /// Settings of each nominal solve.
@@ -196,7 +202,13 @@ pub fn solve_zero_order<M: Model>(
                 Some(tube),
             );
         }
-        if check <= 0.0 {
+        // Settled: the OCP was tightened by a tube (not only the first
+        // narrowing of the inputs) and T moved little.
+        let settled = iterations.len() >= 2 && {
+            let before = iterations[iterations.len() - 2].time;
+            (nominal.time - before).abs() <= settings.time_tolerance * nominal.time
+        };
+        if check <= 0.0 && settled {
             if tube.containment > 1.0 {
                 let message = format!(
                     "a step's tube leaves the one its Ω was computed on (containment {:.3} > 1): \
