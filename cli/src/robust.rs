@@ -15,10 +15,11 @@ use std::time::Instant;
 use vitrum::Model;
 use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
-use vitrum::sqp::SqpStatus;
+use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::Bounder;
 use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
 use vitrum::tube::propagate::Tube;
+use vitrum::tube::refine::refine;
 use vitrum::tube::zero_order::{
     ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
     tube_backoffs,
@@ -39,6 +40,11 @@ pub struct RobustArgs {
     /// robust.json).
     #[arg(long, default_value_t = 0)]
     monte_carlo: usize,
+    /// After a solve, this many SQP iterations of the robust OCP (14) with
+    /// K, λ, κ free, from the zero-order solution (experimental: Ω stays the
+    /// zero-order tube's, no outer check; `refined` in robust.json).
+    #[arg(long, default_value_t = 0)]
+    refine: usize,
 }
 
 /// Runs `vitrum robust`.
@@ -112,6 +118,9 @@ fn solve<M: Model + Sync>(
             summary["worst_excursion"].as_f64().unwrap_or(f64::NAN)
         );
         report["monte_carlo"] = summary;
+    }
+    if args.refine > 0 && result.status == ZeroOrderStatus::Solved {
+        report["refined"] = refined(&model, &spec, &settings, &result, args.refine, t_nominal);
     }
     let json_path = args.out.join("robust.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
@@ -401,5 +410,54 @@ fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
         "violations": worst.iter().filter(|w| w.violation > 0.0).count(),
         "worst_excursion": all.excursion,
         "worst_violation": all.violation,
+    })
+}
+
+/// Scaled gains of (14) are bounded by this, `|K̃ᵢⱼ| = |Kᵢⱼ dⱼ|` (the
+/// zero-order gains of the case study reach ≈ 150 and are clamped: with 300
+/// the second SQP step already fails, with 100 30 iterations lower T steadily).
+const GAIN_BOUND: f64 = 100.0;
+
+/// `iterations` SQP iterations of (14) from the zero-order result; the
+/// iterations on stderr, the outcome as JSON.
+fn refined<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    start: &ZeroOrder,
+    iterations: usize,
+    t_nominal: Option<f64>,
+) -> Value {
+    eprintln!("(14) from the zero-order solution, K, λ, κ free (experimental):");
+    let sqp = SqpSettings {
+        max_iterations: iterations,
+        ..settings.sqp.clone()
+    };
+    let started = Instant::now();
+    let Some((result, nlp)) = refine(model, spec, settings, start, GAIN_BOUND, &sqp, |log| {
+        eprintln!(
+            "{:>4}  T {:.6}  kkt {:.3e}  violation {:.3e}  δ {:.1e}",
+            log.iteration, log.objective, log.kkt_residual, log.constraint_violation, log.delta
+        )
+    }) else {
+        return Value::Null;
+    };
+    let time = result.x[nlp.t()];
+    println!(
+        "(14) refined: {} after {} iterations, T = {time:.6} s (violation {:.1e}; not verified)",
+        crate::nominal::status_name(result.status),
+        result.iterations,
+        result.constraint_violation
+    );
+    json!({
+        "status": crate::nominal::status_name(result.status),
+        "message": result.message,
+        "T": time,
+        "price": t_nominal.map(|t| time / t - 1.0),
+        "iterations": result.iterations,
+        "kkt_residual": result.kkt_residual,
+        "constraint_violation": result.constraint_violation,
+        "solve_seconds": started.elapsed().as_secs_f64(),
+        "verified": false,
     })
 }

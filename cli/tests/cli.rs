@@ -385,6 +385,8 @@ fn robust_writes_json_csv_and_figures() {
         out.to_str().unwrap(),
         "--monte-carlo",
         "70",
+        "--refine",
+        "2",
     ]);
     assert!(ok, "vitrum robust failed: {stderr}");
     assert!(stdout.contains("status: solved"), "{stdout}\n{stderr}");
@@ -411,6 +413,16 @@ fn robust_writes_json_csv_and_figures() {
     ] {
         assert!(v.get(key).is_some(), "missing `{key}` in robust.json");
     }
+    // Two SQP iterations of (14) from the zero-order solution: reported,
+    // never as verified.
+    let refined = &v["refined"];
+    assert_eq!(refined["verified"], false, "{refined}");
+    assert!(refined["iterations"].as_u64().unwrap() <= 2, "{refined}");
+    assert!(refined["T"].as_f64().unwrap().is_finite(), "{refined}");
+    assert!(
+        refined["constraint_violation"].as_f64().unwrap() < 1e-2,
+        "{refined}"
+    );
     let mc = &v["monte_carlo"];
     assert_eq!(mc["runs"], 70);
     assert_eq!(

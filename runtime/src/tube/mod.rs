@@ -13,6 +13,7 @@ pub mod monte_carlo;
 pub mod ode;
 pub mod packed;
 pub mod propagate;
+pub mod refine;
 pub mod tightening;
 pub mod transcription;
 pub mod zero_order;
