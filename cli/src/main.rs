@@ -4,7 +4,9 @@ mod eval;
 mod expand;
 mod figures;
 mod nominal;
+mod report;
 mod robust;
+mod scenario_file;
 mod view;
 
 use clap::{Parser, Subcommand};

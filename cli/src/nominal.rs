@@ -3,7 +3,8 @@
 //! figures (docs/problems.md).
 
 use crate::figures::{self, Figure, Level, Series};
-use crate::view::BUILT_IN;
+use crate::report::{pretty, short, status_name, tidy, write};
+use crate::scenario_file::{load_scenario, unknown_model};
 use clap::Args;
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
@@ -11,14 +12,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vitrum::Model;
 use vitrum::ocp::{Excursion, Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
-use vitrum::scenario::{Scenario, ScenarioError};
+use vitrum::scenario::Scenario;
 use vitrum::sqp::{HessianStrategy, IterationLog, SqpSettings, SqpStatus};
 
 /// RK4 substeps per integrator step of the re-simulation between the nodes.
 const SUBSTEPS: usize = 10;
-
-/// The name under which the built-in scenario is reported.
-const BUILT_IN_SCENARIO: &str = "youbot_glass.toml (built in)";
 
 /// Arguments of `vitrum nominal`.
 #[derive(Args)]
@@ -81,79 +79,6 @@ pub fn run(args: &NominalArgs) -> Result<(), String> {
         "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
         other => Err(unknown_model(&scenario, &text, other)),
     }
-}
-
-/// The scenario file at `path` (default: the built-in case study) and its text.
-pub fn load_scenario(path: Option<&Path>) -> Result<(Scenario, String), String> {
-    match path {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|source| {
-                ScenarioError::Read {
-                    path: path.to_owned(),
-                    source,
-                }
-                .to_string()
-            })?;
-            let name = path.display().to_string();
-            let scenario = Scenario::from_toml_str(&text, &name).map_err(|e| e.to_string())?;
-            Ok((scenario, text))
-        }
-        None => {
-            let text = vitrum_models::YOUBOT_GLASS_SCENARIO;
-            let scenario =
-                Scenario::from_toml_str(text, BUILT_IN_SCENARIO).map_err(|e| e.to_string())?;
-            Ok((scenario, text.to_owned()))
-        }
-    }
-}
-
-/// The located error for a `model = "…"` that is not built in.
-pub fn unknown_model(scenario: &Scenario, text: &str, name: &str) -> String {
-    let path = scenario.source_path().unwrap_or("<scenario>");
-    let message = format!(
-        "model: unknown model `{name}` (built-in models: {})",
-        BUILT_IN.join(", ")
-    );
-    let Some((line, column, source, width)) = model_value_place(text) else {
-        return format!("{path}: error: {message}");
-    };
-    let gutter = line.to_string().len();
-    let indent = " ".repeat(column - 1);
-    format!(
-        "{path}:{line}:{column}: error: {message}\n{:gutter$} |\n{line} | {source}\n{:gutter$} | {indent}{}",
-        "",
-        "",
-        "^".repeat(width)
-    )
-}
-
-/// `(line, column, line text, width)` of the value of the top-level
-/// `model = …` key (1-based line and column, in characters).
-fn model_value_place(text: &str) -> Option<(usize, usize, &str, usize)> {
-    for (i, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if trimmed.starts_with('[') {
-            return None; // past the top-level keys
-        }
-        let key = trimmed
-            .strip_prefix("model")
-            .or_else(|| trimmed.strip_prefix("\"model\""));
-        let Some(rest) = key.map(str::trim_start) else {
-            continue;
-        };
-        let Some(value) = rest.strip_prefix('=').map(str::trim_start) else {
-            continue;
-        };
-        let start = line.len() - value.len();
-        let width = match value.chars().next() {
-            Some(q @ ('"' | '\'')) => value[1..].find(q).map_or(value.len(), |end| end + 2),
-            _ => value.find(char::is_whitespace).unwrap_or(value.len()),
-        };
-        let column = line[..start].chars().count() + 1;
-        let width = value[..width].chars().count().max(1);
-        return Some((i + 1, column, line.trim_end_matches('\r'), width));
-    }
-    None
 }
 
 /// Resolves the scenario on `model`, solves, writes every output.
@@ -236,14 +161,7 @@ fn progress(log: &IterationLog) {
     );
 }
 
-pub fn status_name(status: SqpStatus) -> String {
-    serde_json::to_value(status)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_owned))
-        .unwrap_or_else(|| format!("{status:?}"))
-}
-
-pub fn measure_index<M: Model>(name: &str) -> Option<usize> {
+fn measure_index<M: Model>(name: &str) -> Option<usize> {
     M::MEASURES.iter().position(|m| *m == name)
 }
 
@@ -313,13 +231,6 @@ fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Valu
     Value::Object(out)
 }
 
-/// The rows with `-0` written as `0`.
-pub fn tidy(rows: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    rows.iter()
-        .map(|r| r.iter().map(|x| x + 0.0).collect())
-        .collect()
-}
-
 /// The CSV header: t, θ, θ̇, u, v (the piece's control) and the measures.
 fn csv_header<M: Model>() -> String {
     let mut columns = vec!["t".to_owned()];
@@ -350,18 +261,6 @@ fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> St
         text.push('\n');
     }
     text
-}
-
-pub fn write(path: &Path, text: &str) -> Result<(), String> {
-    std::fs::write(path, text).map_err(|e| format!("cannot write `{}`: {e}", path.display()))
-}
-
-/// Display name of a measure: `sigma_x` → `σx`.
-pub fn pretty(name: &str) -> String {
-    match name.strip_prefix("sigma_") {
-        Some(rest) => format!("σ{rest}"),
-        None => name.to_owned(),
-    }
 }
 
 /// The figures `(file stem, figure)`: θ(t) and u(t) against their bounds
@@ -493,20 +392,6 @@ fn bound_levels(symbol: &str, bounds: &[Excursion]) -> Vec<Level> {
     levels
 }
 
-/// A number with at most 4 significant digits, without trailing zeros.
-pub fn short(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
-    let text = format!("{x:.digits$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        text
-    }
-}
-
 /// The short summary on stdout.
 fn print_summary<M: Model>(solution: &NominalSolution, solve_seconds: f64, written: &[PathBuf]) {
     let status = status_name(solution.status);
@@ -562,28 +447,4 @@ fn violations<M: Model>(solution: &NominalSolution) -> String {
         parts.push(format!("{} {}", pretty(name), short(e.violation())));
     }
     parts.join(", ")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn model_values_are_placed() {
-        let text = "# c\nmodel  =  \"two-link\" # x\n[initial]\nmodel = 1\n";
-        assert_eq!(
-            model_value_place(text),
-            Some((2, 11, "model  =  \"two-link\" # x", 10))
-        );
-        assert_eq!(model_value_place("[a]\nmodel = \"x\"\n"), None);
-        assert_eq!(model_value_place("models = 1\n"), None);
-    }
-
-    #[test]
-    fn short_numbers() {
-        assert_eq!(short(45000.0), "45000");
-        assert_eq!(short(45.0), "45");
-        assert_eq!(short(31.63812), "31.64");
-        assert_eq!(short(0.0123456), "0.01235");
-    }
 }

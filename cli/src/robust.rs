@@ -3,7 +3,8 @@
 //! `robust.json`, the tube at every integrator step as CSV, and figures.
 
 use crate::figures::{self, Figure, Level, Series};
-use crate::nominal::{load_scenario, pretty, short, tidy, unknown_model, write};
+use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
+use crate::scenario_file::{load_scenario, unknown_model};
 use clap::Args;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -445,12 +446,12 @@ fn refined<M: Model>(
     let time = result.x[nlp.t()];
     println!(
         "(14) refined: {} after {} iterations, T = {time:.6} s (violation {:.1e}; not verified)",
-        crate::nominal::status_name(result.status),
+        sqp_status_name(result.status),
         result.iterations,
         result.constraint_violation
     );
     json!({
-        "status": crate::nominal::status_name(result.status),
+        "status": sqp_status_name(result.status),
         "message": result.message,
         "T": time,
         "price": t_nominal.map(|t| time / t - 1.0),
