@@ -414,9 +414,9 @@ fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
     })
 }
 
-/// Scaled gains of (14) are bounded by this, `|K̃ᵢⱼ| = |Kᵢⱼ dⱼ|` (the
-/// zero-order gains of the case study reach ≈ 150 and are clamped: with 300
-/// the second SQP step already fails, with 100 30 iterations lower T steadily).
+/// Scaled gains of (14) are bounded by this, `|K̃ᵢⱼ| = |Kᵢⱼ dⱼ|`; the
+/// zero-order gains of the case study exceed it and are clamped (a larger
+/// bound made SQP fail at once, see bench/README.md).
 const GAIN_BOUND: f64 = 100.0;
 
 /// `iterations` SQP iterations of (14) from the zero-order result; the

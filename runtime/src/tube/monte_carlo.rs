@@ -12,7 +12,7 @@
 
 use super::propagate::{FeedbackPiece, Tube};
 use crate::Model;
-use crate::ocp::{OcpSpec, piece_scales};
+use crate::ocp::{Bound, OcpSpec, piece_scales};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, RngExt};
 
@@ -89,6 +89,7 @@ pub struct Plant<'a, M: Model> {
     w_shape: DMatrix<f64>,
     inverses: Vec<DMatrix<f64>>,
     scale: Vec<f64>,
+    bounds: Vec<Bound>,
 }
 
 impl<'a, M: Model> Plant<'a, M> {
@@ -125,6 +126,7 @@ impl<'a, M: Model> Plant<'a, M> {
             w_shape,
             inverses,
             scale: piece_scales(model),
+            bounds: spec.state_bounds(),
         })
     }
 
@@ -170,7 +172,7 @@ impl<'a, M: Model> Plant<'a, M> {
         let mut worst = (0..c.len())
             .map(|k| c[k] * self.scale[k])
             .fold(f64::NEG_INFINITY, f64::max);
-        for (i, (lo, hi)) in self.spec.state_bounds().into_iter().enumerate() {
+        for (i, &(lo, hi)) in self.bounds.iter().enumerate() {
             worst = worst.max(s[i] - hi).max(lo - s[i]);
         }
         for (i, &(lo, hi)) in self.spec.v.iter().enumerate() {

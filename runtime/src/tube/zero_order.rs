@@ -227,7 +227,7 @@ pub fn solve_zero_order<M: Model>(
                 Some(tube),
             );
         }
-        if let Some(what) = unreachable(spec, &needed) {
+        if let Some(what) = out_of_range(spec, &needed) {
             return end(
                 ZeroOrderStatus::Infeasible,
                 what,
@@ -248,7 +248,11 @@ pub fn solve_zero_order<M: Model>(
         )
         .ok();
         if iteration + 1 == limit {
-            let message = format!("the check is {check:.3e} > 0 after {limit} iterations");
+            let message = format!(
+                "not settled after {limit} iterations: check {check:.3e} (≤ 0 passes), \
+                 T = {:.6} s",
+                nominal.time
+            );
             return end(
                 ZeroOrderStatus::MaxIterations,
                 message,
@@ -429,7 +433,7 @@ fn check<M: Model>(model: &M, spec: &OcpSpec, nominal: &NominalSolution, b: &Bac
 
 /// Why no trajectory can meet these backoffs, if that is clear already: a
 /// backoff wider than its range.
-fn unreachable(spec: &OcpSpec, b: &Backoffs) -> Option<String> {
+fn out_of_range(spec: &OcpSpec, b: &Backoffs) -> Option<String> {
     let names = ["θ", "θ̇", "u"];
     let nq = spec.v.len();
     for (j, states) in b.states.iter().enumerate() {
