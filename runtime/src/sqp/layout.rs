@@ -59,9 +59,9 @@ pub(super) struct Layout {
     row_class: Vec<usize>,
     /// Per distinct column set of a row, the P entry of each pair of its
     /// columns `(k, l)`, `k ≤ l`, in row-major order. Rows of one shooting
-    /// piece share a column set, so this stays small where one entry per
-    /// row and pair would not (the robust OCP has 2 680 rows of 87 entries:
-    /// 10⁷ pairs).
+    /// piece share a column set, so this grows with the pieces, where one
+    /// entry per row and pair would grow with rows × entries² (long rows of
+    /// the robust OCP, each after every RK4 step).
     pair_slots: Vec<Vec<usize>>,
     diagonal: usize,
 }

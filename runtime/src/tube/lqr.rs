@@ -11,8 +11,8 @@ use crate::Model;
 
 /// RK4 substeps of the Riccati ODE per sample interval: its fastest modes
 /// are twice the closed loop's, which with weights that make the feedback
-/// strong enough for the tube exceed what one RK4 step per sample resolves
-/// (P went to ∞).
+/// strong enough for the tube exceed what one RK4 step per sample keeps
+/// stable.
 const RICCATI_SUBSTEPS: usize = 10;
 
 /// Diagonal LQR weights.
