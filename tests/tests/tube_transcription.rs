@@ -64,6 +64,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         trace_weights: vec![1.0; n],
         lambda: (1e-3, 1e3),
         kappa: (1e-3, 1e3),
+        rates: None,
     };
     let q0 = diag(n, &[1e-2; 9]);
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();

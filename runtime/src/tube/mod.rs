@@ -16,4 +16,5 @@ pub mod propagate;
 pub mod refine;
 pub mod tightening;
 pub mod transcription;
+pub mod verify;
 pub mod zero_order;

@@ -7,9 +7,10 @@
 //! tube at the step's start, integrate, bound the tube at the end, and
 //! re-integrate with the larger of both bounds per row; both tubes are first
 //! inflated by `(1 + β)`, which covers the tubes between the two ends.
-//! λ and κ follow the weighted trace rule, which minimises the weighted trace
-//! of Q̇ at each instant: `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`,
-//! `κ = √(tr(W Ω)/tr(W Q))` with a diagonal weight W.
+//! λ and κ are given per piece (a solution of (14)) or follow the weighted
+//! trace rule, which minimises the weighted trace of Q̇ at each instant:
+//! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
+//! diagonal weight W.
 //!
 //! This is the tube of Theorem 1 for a fixed law: the initial guess of the
 //! robust OCP and the object a Monte Carlo check of the tube's invariance
@@ -77,6 +78,8 @@ pub struct Propagation {
     pub lambda: Bound,
     /// Bounds of κ.
     pub kappa: Bound,
+    /// λ and κ per piece; `None`: the trace rule.
+    pub rates: Option<Vec<(f64, f64)>>,
 }
 
 /// Integrates the tube from `E(s0, Q0)` along `law`.
@@ -122,14 +125,14 @@ pub fn propagate<M: Model>(
             // Predictor with the start's bound, corrector with the larger of
             // the start's and the predicted end's.
             step(
-                model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &start.0, &mut next,
+                model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &start.0, &mut next,
             );
             unpack(n, &next[n..], &mut full);
             let predicted = full.clone();
             let end = inflated_bounds(model, settings, &next[..n], &full)?;
             let bounds = (max(&start.0, &end.0), max(&start.1, &end.1));
             let (lam, kap) = step(
-                model, settings, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
+                model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
             );
             let omega = settings.bounder.omega(&bounds.0);
             unpack(n, &next[n..], &mut full);
@@ -151,12 +154,13 @@ pub fn propagate<M: Model>(
     Ok(tube)
 }
 
-/// One RK4 step from `x` with Ω from the row bounds `rows` and λ, κ by the
-/// trace rule (written into `p`); returns (λ, κ).
+/// One RK4 step of piece `k` from `x` with Ω from the row bounds `rows` and
+/// λ, κ as the settings give them (written into `p`); returns (λ, κ).
 #[allow(clippy::too_many_arguments)]
 fn step<M: Model>(
     model: &M,
     settings: &Propagation,
+    k: usize,
     ode: &mut TubeOde<'_, M>,
     rk4: &Rk4,
     work: &mut Rk4Work,
@@ -167,7 +171,10 @@ fn step<M: Model>(
 ) -> (f64, f64) {
     let l = ode.layout();
     let omega = settings.bounder.omega(rows);
-    let (lam, kap) = trace_rule(model, settings, x, &omega);
+    let (lam, kap) = match &settings.rates {
+        Some(rates) => rates[k],
+        None => trace_rule(model, settings, x, &omega),
+    };
     p[l.lambda()] = lam;
     p[l.kappa()] = kap;
     ode.set_omega(&omega);

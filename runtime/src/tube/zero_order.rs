@@ -171,7 +171,8 @@ pub fn solve_zero_order<M: Model>(
             return end(status, message, iterations, nominal, Vec::new(), None);
         }
         let law = feedback_law(model, spec, &nominal, &settings.lqr);
-        let tube = match tube_of(model, spec, settings, &nominal, &law) {
+        let s0 = &nominal.fine.s[0];
+        let tube = match tube_of(model, spec, settings, s0, nominal.time, &law, None) {
             Ok(tube) => tube,
             Err(message) => {
                 log(&entry);
@@ -181,7 +182,7 @@ pub fn solve_zero_order<M: Model>(
             }
         };
         let needed = tube_backoffs(model, spec, &tube, &law);
-        let check = check(model, spec, &nominal, &needed);
+        let check = check(model, spec, &nominal.fine.s, &nominal.node_v, &needed);
         let terminal = terminal_ratio(&tube, &settings.terminal);
         entry.check = Some(check);
         entry.terminal = Some(terminal);
@@ -287,26 +288,29 @@ fn feedback_law<M: Model>(
         .collect()
 }
 
-/// The tube along `law` from `E(s₀, Q(0))`, or why there is none.
-fn tube_of<M: Model>(
+/// The tube along `law` from `E(s₀, Q(0))` over final time `time`, with
+/// λ, κ per piece (`rates`) or by the trace rule, or why there is none.
+pub(super) fn tube_of<M: Model>(
     model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
-    nominal: &NominalSolution,
+    s0: &[f64],
+    time: f64,
     law: &[FeedbackPiece],
+    rates: Option<Vec<(f64, f64)>>,
 ) -> Result<Tube, String> {
     let propagation = Propagation {
-        bounder: settings.bounder.clone(),
+        bounder: settings.bounder,
         disturbance: settings.disturbance.clone(),
-        piece_time: nominal.time / spec.pieces as f64,
+        piece_time: time / spec.pieces as f64,
         steps_per_piece: spec.steps_per_piece,
         substeps: settings.substeps,
         inflation: settings.inflation,
         trace_weights: settings.trace_weights.clone(),
         lambda: settings.lambda,
         kappa: settings.kappa,
+        rates,
     };
-    let s0 = &nominal.fine.s[0];
     let tube = propagate(model, &propagation, s0, &settings.initial_shape, law)
         .map_err(|e| format!("the bounder failed on the tube: {e}"))?;
     let n = M::NS;
@@ -318,7 +322,7 @@ fn tube_of<M: Model>(
     };
     if let Some(j) = tube.shape.iter().position(|q| !bounded(q)) {
         return Err(format!(
-            "the tube of the LQR law diverges at t = {:.3} s (Q not finite and positive definite)",
+            "the tube of the law diverges at t = {:.3} s (Q not finite and positive definite)",
             tube.t[j]
         ));
     }
@@ -384,11 +388,18 @@ pub fn tube_backoffs<M: Model>(
     }
 }
 
-/// The largest violation of the constraints tightened by `backoffs` along
-/// the nominal optimum's samples, as a fraction of each constraint's range
-/// (piece: of its strength; bound: of its width, or absolute if one-sided).
-/// Only the rows the OCP imposes count (all of them with `steps`).
-fn check<M: Model>(model: &M, spec: &OcpSpec, nominal: &NominalSolution, b: &Backoffs) -> f64 {
+/// The largest violation of the constraints tightened by `backoffs` at the
+/// samples `centres` (states) under the controls `v_ref` (per piece), as a
+/// fraction of each constraint's range (piece: of its strength; bound: of
+/// its width, or absolute if one-sided). Only the rows the OCP imposes
+/// count (all of them with `steps`).
+pub(super) fn check<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    centres: &[Vec<f64>],
+    v_ref: &[Vec<f64>],
+    b: &Backoffs,
+) -> f64 {
     let (ns, nq) = (M::NS, M::NQ);
     let scale = piece_scales(model);
     let mut c = vec![0.0; M::CONSTRAINTS.len()];
@@ -398,15 +409,9 @@ fn check<M: Model>(model: &M, spec: &OcpSpec, nominal: &NominalSolution, b: &Bac
     let mut worst = f64::NEG_INFINITY;
     let imposed = |j: usize| match spec.path_constraints {
         crate::ocp::PathConstraints::Steps => true,
-        _ => j % steps == 0,
+        _ => j.is_multiple_of(steps),
     };
-    for (j, s) in nominal
-        .fine
-        .s
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| imposed(*j))
-    {
+    for (j, s) in centres.iter().enumerate().filter(|(j, _)| imposed(*j)) {
         model.constraints(s, &w0, &mut c);
         for (i, ci) in c.iter().enumerate() {
             worst = worst.max((ci + b.pieces[j][i]) * scale[i]);
@@ -419,7 +424,7 @@ fn check<M: Model>(model: &M, spec: &OcpSpec, nominal: &NominalSolution, b: &Bac
                 .max((lo - s[i] + d) / width);
         }
     }
-    for (k, v) in nominal.node_v.iter().enumerate() {
+    for (k, v) in v_ref.iter().enumerate() {
         for i in 0..nq {
             let (lo, hi) = spec.v[i];
             let d = b.inputs[k][i];
