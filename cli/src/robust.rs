@@ -16,11 +16,11 @@ use std::time::Instant;
 use vitrum::Model;
 use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
-use vitrum::sqp::{SqpSettings, SqpStatus};
+use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
 use vitrum::tube::bounder::Bounder;
 use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
 use vitrum::tube::propagate::Tube;
-use vitrum::tube::refine::refine;
+use vitrum::tube::refine::{OmegaIteration, RefineSettings, refine};
 use vitrum::tube::zero_order::{
     ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
     tube_backoffs,
@@ -41,11 +41,16 @@ pub struct RobustArgs {
     /// robust.json).
     #[arg(long, default_value_t = 0)]
     monte_carlo: usize,
-    /// After a solve, this many SQP iterations of the robust OCP (14) with
-    /// K, λ, κ free, from the zero-order solution (experimental: Ω stays the
-    /// zero-order tube's, no outer check; `refined` in robust.json).
+    /// After a solve, the robust OCP (14) with K, λ, κ free from the
+    /// zero-order solution, at most this many SQP iterations per outer
+    /// iteration; its law is checked on its own tube and, with
+    /// --monte-carlo, simulated (experimental; `refined` in robust.json).
     #[arg(long, default_value_t = 0)]
     refine: usize,
+    /// With --refine: at most this many solves of (14), Ω recomputed on the
+    /// last law's tube between them.
+    #[arg(long, default_value_t = 3)]
+    omega_iterations: usize,
 }
 
 /// Runs `vitrum robust`.
@@ -121,7 +126,7 @@ fn solve<M: Model + Sync>(
         report["monte_carlo"] = summary;
     }
     if args.refine > 0 && result.status == ZeroOrderStatus::Solved {
-        report["refined"] = refined(&model, &spec, &settings, &result, args.refine, t_nominal);
+        report["refined"] = refined(&model, &spec, &settings, &result, args, t_nominal)?;
     }
     let json_path = args.out.join("robust.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
@@ -419,46 +424,108 @@ fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
 /// bound made SQP fail at once, see bench/README.md).
 const GAIN_BOUND: f64 = 100.0;
 
-/// `iterations` SQP iterations of (14) from the zero-order result; the
-/// iterations on stderr, the outcome as JSON.
-fn refined<M: Model>(
+/// (14) from the zero-order result as `args` ask (SQP iterations per outer
+/// iteration, outer iterations); its law checked on its own tube and, with
+/// --monte-carlo, simulated. Iterations on stderr, the outcome as JSON.
+fn refined<M: Model + Sync>(
     model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     start: &ZeroOrder,
-    iterations: usize,
+    args: &RobustArgs,
     t_nominal: Option<f64>,
-) -> Value {
+) -> Result<Value, String> {
     eprintln!("(14) from the zero-order solution, K, λ, κ free (experimental):");
-    let sqp = SqpSettings {
-        max_iterations: iterations,
-        ..settings.sqp.clone()
+    let refine_settings = RefineSettings {
+        gain_bound: GAIN_BOUND,
+        omega_iterations: args.omega_iterations,
+        sqp: SqpSettings {
+            max_iterations: args.refine,
+            ..settings.sqp.clone()
+        },
     };
     let started = Instant::now();
-    let Some((result, nlp)) = refine(model, spec, settings, start, GAIN_BOUND, &sqp, |log| {
+    let sqp_log = |log: &IterationLog| {
         eprintln!(
             "{:>4}  T {:.6}  kkt {:.3e}  violation {:.3e}  δ {:.1e}",
             log.iteration, log.objective, log.kkt_residual, log.constraint_violation, log.delta
         )
-    }) else {
-        return Value::Null;
     };
-    let time = result.x[nlp.t()];
+    let outer_log = |it: &OmegaIteration| match &it.verdict {
+        Some(v) => eprintln!(
+            "outer {}: T {:.6} after {} SQP iterations; on its own tube: check {:.3e}, Q(T)/Q_T {:.3}, containment {:.3}",
+            it.iteration, it.time, it.sqp_iterations, v.check, v.terminal, v.containment
+        ),
+        None => eprintln!(
+            "outer {}: T {:.6}, its tube diverges",
+            it.iteration, it.time
+        ),
+    };
+    let Some(done) = refine(
+        model,
+        spec,
+        settings,
+        start,
+        &refine_settings,
+        sqp_log,
+        outer_log,
+    ) else {
+        return Ok(Value::Null);
+    };
+    let solve_seconds = started.elapsed().as_secs_f64();
+    let verified = done.verdict.is_some_and(|v| v.passes());
     println!(
-        "(14) refined: {} after {} iterations, T = {time:.6} s (violation {:.1e}; not verified)",
-        sqp_status_name(result.status),
-        result.iterations,
-        result.constraint_violation
+        "(14) refined: {} after {} outer iterations, T = {:.6} s (violation {:.1e}; {})",
+        sqp_status_name(done.result.status),
+        done.iterations.len(),
+        done.time,
+        done.result.constraint_violation,
+        if verified {
+            "its own tube passes"
+        } else {
+            "its own tube fails"
+        }
     );
-    json!({
-        "status": sqp_status_name(result.status),
-        "message": result.message,
-        "T": time,
-        "price": t_nominal.map(|t| time / t - 1.0),
-        "iterations": result.iterations,
-        "kkt_residual": result.kkt_residual,
-        "constraint_violation": result.constraint_violation,
-        "solve_seconds": started.elapsed().as_secs_f64(),
-        "verified": false,
-    })
+    let mut report = json!({
+        "status": sqp_status_name(done.result.status),
+        "message": if done.message.is_empty() { &done.result.message } else { &done.message },
+        "T": done.time,
+        "price": t_nominal.map(|t| done.time / t - 1.0),
+        "iterations": done.iterations.iter().map(|it| it.sqp_iterations).sum::<usize>(),
+        "omega_iterations": done.iterations.len(),
+        "kkt_residual": done.result.kkt_residual,
+        "constraint_violation": done.result.constraint_violation,
+        "solve_seconds": solve_seconds,
+        "check": done.verdict.map(|v| v.check),
+        "terminal": done.verdict.map(|v| v.terminal),
+        "containment": done.verdict.map(|v| v.containment),
+        "verified": verified,
+        "history": done.iterations.iter().map(|it| json!({
+            "T": it.time,
+            "sqp_iterations": it.sqp_iterations,
+            "kkt_residual": it.kkt_residual,
+            "check": it.verdict.map(|v| v.check),
+            "terminal": it.verdict.map(|v| v.terminal),
+            "containment": it.verdict.map(|v| v.containment),
+        })).collect::<Vec<_>>(),
+    });
+    let monte_carlo_runs = args.monte_carlo;
+    if let (Some(tube), true) = (&done.tube, monte_carlo_runs > 0) {
+        let plant = Plant::new(
+            model,
+            spec,
+            tube,
+            &done.law,
+            settings.substeps,
+            &settings.disturbance,
+        )
+        .ok_or("the refined tube's Q or Q_w is not positive definite: no Monte Carlo")?;
+        let summary = monte_carlo(&plant, monte_carlo_runs);
+        println!(
+            "Monte Carlo of (14)'s law: {} runs, {} left the tube, {} violated a constraint",
+            monte_carlo_runs, summary["escapes"], summary["violations"]
+        );
+        report["monte_carlo"] = summary;
+    }
+    Ok(report)
 }

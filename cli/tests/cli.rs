@@ -387,6 +387,8 @@ fn robust_writes_json_csv_and_figures() {
         "70",
         "--refine",
         "2",
+        "--omega-iterations",
+        "1",
     ]);
     assert!(ok, "vitrum robust failed: {stderr}");
     assert!(stdout.contains("status: solved"), "{stdout}\n{stderr}");
@@ -413,16 +415,22 @@ fn robust_writes_json_csv_and_figures() {
     ] {
         assert!(v.get(key).is_some(), "missing `{key}` in robust.json");
     }
-    // Two SQP iterations of (14) from the zero-order solution: reported,
-    // never as verified.
+    // Two SQP iterations of (14) from the zero-order solution, one outer
+    // iteration: reported with the law's verdict on its own tube and its
+    // Monte Carlo.
     let refined = &v["refined"];
-    assert_eq!(refined["verified"], false, "{refined}");
     assert!(refined["iterations"].as_u64().unwrap() <= 2, "{refined}");
+    assert_eq!(refined["omega_iterations"], 1, "{refined}");
     assert!(refined["T"].as_f64().unwrap().is_finite(), "{refined}");
     assert!(
         refined["constraint_violation"].as_f64().unwrap() < 1e-2,
         "{refined}"
     );
+    let measure = |key: &str| refined[key].as_f64().unwrap_or(f64::NAN);
+    let passes =
+        measure("check") <= 1e-6 && measure("terminal") <= 1.0 && measure("containment") <= 1.0;
+    assert_eq!(refined["verified"], passes, "{refined}");
+    assert_eq!(refined["monte_carlo"]["runs"], 70, "{refined}");
     let mc = &v["monte_carlo"];
     assert_eq!(mc["runs"], 70);
     assert_eq!(

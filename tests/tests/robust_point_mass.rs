@@ -4,7 +4,8 @@
 //! active in the nominal optimum. The dynamics are linear, so Ω = 0 and the
 //! tube is the ellipsoidal bound of the linear system's reachable set: the
 //! robust T must exceed the nominal one, grow with W, and the Monte Carlo of
-//! its law must stay in the tube and within every bound.
+//! its law must stay in the tube and within every bound; the robust OCP
+//! (14) started from it must do better and keep its own tube.
 
 mod common;
 
@@ -13,6 +14,8 @@ use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
 use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
+use vitrum::tube::propagate::{FeedbackPiece, Tube};
+use vitrum::tube::refine::{RefineSettings, refine};
 use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 vitrum::model! {
@@ -87,22 +90,8 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
             tube.omega_n.iter().flatten().all(|&o| o == 0.0),
             "linear: Ω = 0"
         );
-        let sp = spec();
-        let plant = Plant::new(&model, &sp, tube, &result.law, s.substeps, &s.disturbance).unwrap();
-        let mut r = common::rng(5);
-        let mut worst = RunWorst::NONE;
-        for noise in Noise::CAMPAIGN.iter().cycle().take(70) {
-            worst = worst.max(plant.run(*noise, &mut r));
-        }
-        eprintln!("Q_w = {qw}: T = {}, {worst:?}", result.nominal.time);
-        assert!(
-            worst.excursion <= 1.0 && worst.violation <= 0.0,
-            "{worst:?}"
-        );
-        assert!(
-            worst.excursion > 0.05,
-            "the tube is far larger than any run: {worst:?}"
-        );
+        eprintln!("Q_w = {qw}: T = {}", result.nominal.time);
+        assert_the_law_keeps_its_tube(&model, tube, &result.law, &s, 5);
         times.push(result.nominal.time);
     }
     eprintln!("nominal T = {}, robust {times:?}", nominal.time);
@@ -110,5 +99,73 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
         nominal.time < times[0] && times[0] < times[1],
         "T must grow with W: nominal {}, robust {times:?}",
         nominal.time
+    );
+}
+
+/// (14) from the zero-order solution: with the gains, λ and κ free, T must
+/// drop below the zero-order T (the LQR law is one feasible choice among
+/// many), the law must pass on its own tube, re-integrated apart from the
+/// OCP, and the Monte Carlo of that law must stay in that tube and within
+/// every bound.
+#[test]
+fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
+    let model = PointMass::default();
+    let s = settings(1e-3);
+    let start = solve_zero_order(&model, &spec(), &s, |_| {});
+    assert_eq!(start.status, ZeroOrderStatus::Solved, "{}", start.message);
+    let refine_settings = RefineSettings {
+        gain_bound: 100.0,
+        omega_iterations: 2,
+        sqp: SqpSettings {
+            max_iterations: 100,
+            ..SqpSettings::default()
+        },
+    };
+    let done = refine(
+        &model,
+        &spec(),
+        &s,
+        &start,
+        &refine_settings,
+        |_| {},
+        |o| eprintln!("{o:?}"),
+    )
+    .expect("a zero-order tube");
+    let zero_order = start.nominal.time;
+    eprintln!("zero-order T = {zero_order}, (14) T = {}", done.time);
+    assert!(
+        done.time < 0.997 * zero_order,
+        "(14) must improve on the zero-order T {zero_order}: {}",
+        done.time
+    );
+    let verdict = done.verdict.expect("a tube");
+    assert!(verdict.passes(), "{verdict:?}");
+    assert_the_law_keeps_its_tube(&model, done.tube.as_ref().unwrap(), &done.law, &s, 6);
+}
+
+/// 70 Monte Carlo runs of `law` (seed `seed`) stay in `tube` and within
+/// every bound, and come near the tube's boundary.
+fn assert_the_law_keeps_its_tube(
+    model: &PointMass,
+    tube: &Tube,
+    law: &[FeedbackPiece],
+    s: &ZeroOrderSettings,
+    seed: u64,
+) {
+    let sp = spec();
+    let plant = Plant::new(model, &sp, tube, law, s.substeps, &s.disturbance).unwrap();
+    let mut r = common::rng(seed);
+    let mut worst = RunWorst::NONE;
+    for noise in Noise::CAMPAIGN.iter().cycle().take(70) {
+        worst = worst.max(plant.run(*noise, &mut r));
+    }
+    eprintln!("{worst:?}");
+    assert!(
+        worst.excursion <= 1.0 && worst.violation <= 0.0,
+        "{worst:?}"
+    );
+    assert!(
+        worst.excursion > 0.05,
+        "the tube is far larger than any run: {worst:?}"
     );
 }

@@ -1,31 +1,81 @@
 //! The robust OCP (14) started from a zero-order solution: K, λ, κ become
-//! variables again, Ω stays that of the zero-order tube.
+//! variables again, and Ω follows the solution in an outer loop.
 //!
 //! The zero-order solution is a feasible point of (14) up to the RK4 error
 //! between the tube's substeps and the OCP's steps, so SQP starts nearly
-//! feasible and lowers T from there. No outer Ω iteration follows yet: a
-//! result is a point of (14) with the zero-order tube's Ω, not checked
-//! against its own tube, and nothing calls it safe.
+//! feasible and lowers T from there, with Ω the zero-order tube's. Each
+//! outer iteration then checks the law SQP returns on its own tube
+//! ([`super::verify`]); if it fails, Ω is taken from that tube and (14) is
+//! solved again from the last point, until a law passes or the outer
+//! iterations run out.
 
+use super::propagate::{FeedbackPiece, Tube};
 use super::transcription::{RobustSpec, TubeShooting};
+use super::verify::{Verdict, verify};
 use super::zero_order::{ZeroOrder, ZeroOrderSettings};
 use crate::Model;
 use crate::ocp::{OcpSpec, piece_scales};
 use crate::sqp::{self, IterationLog, SqpResult, SqpSettings};
 
-/// Runs SQP on (14) from `start` (a solved zero-order result of `spec` with
-/// `settings`); `gain_bound` bounds each scaled gain `|K̃ᵢⱼ|`. Returns the
-/// SQP result (T at [`TubeShooting::t`]) and the problem, for its layout.
-/// `None` if `start` has no tube.
-pub fn refine<'m, M: Model>(
-    model: &'m M,
+/// How (14) is solved from a zero-order solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefineSettings {
+    /// Bound on each scaled gain entry `|K̃ᵢⱼ|`.
+    pub gain_bound: f64,
+    /// Outer iterations (solves of (14) with Ω recomputed between them).
+    pub omega_iterations: usize,
+    /// The SQP of each solve.
+    pub sqp: SqpSettings,
+}
+
+/// One outer iteration: a solve of (14) and the check of its law.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OmegaIteration {
+    /// Outer iteration number (0-based).
+    pub iteration: usize,
+    /// T of the solve (s).
+    pub time: f64,
+    /// Its SQP iterations.
+    pub sqp_iterations: usize,
+    /// Its KKT residual.
+    pub kkt_residual: f64,
+    /// The law on its own tube (`None`: the tube diverged).
+    pub verdict: Option<Verdict>,
+}
+
+/// The outcome of [`refine`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refined {
+    /// The last SQP result (T at [`TubeShooting::t`] of its problem).
+    pub result: SqpResult,
+    /// Its final time (s).
+    pub time: f64,
+    /// Its law.
+    pub law: Vec<FeedbackPiece>,
+    /// Its λ and κ per piece.
+    pub rates: Vec<(f64, f64)>,
+    /// The law's own tube (`None`: it has none).
+    pub tube: Option<Tube>,
+    /// That tube's verdict.
+    pub verdict: Option<Verdict>,
+    /// Every outer iteration.
+    pub iterations: Vec<OmegaIteration>,
+    /// Why the last law has no tube, when it has none.
+    pub message: String,
+}
+
+/// Solves (14) for `spec` with `settings` from `start` (a solved
+/// zero-order result of both). `log` sees every SQP iteration, `outer`
+/// every outer one. `None` if `start` has no tube.
+pub fn refine<M: Model>(
+    model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     start: &ZeroOrder,
-    gain_bound: f64,
-    sqp: &SqpSettings,
-    log: impl FnMut(&IterationLog),
-) -> Option<(SqpResult, TubeShooting<'m, M>)> {
+    refine: &RefineSettings,
+    mut log: impl FnMut(&IterationLog),
+    mut outer: impl FnMut(&OmegaIteration),
+) -> Option<Refined> {
     let tube = start.tube.as_ref()?;
     let mut nominal = spec.clone();
     nominal.backoffs = None;
@@ -34,13 +84,60 @@ pub fn refine<'m, M: Model>(
         disturbance: settings.disturbance.clone(),
         terminal: settings.terminal.clone(),
         epsilon: settings.initial_shape[0],
-        gain_bound,
+        gain_bound: refine.gain_bound,
         lambda: settings.lambda,
         kappa: settings.kappa,
     };
     let mut nlp = TubeShooting::new(model, robust, &piece_scales(model));
     nlp.set_omega(tube);
     nlp.warm_start(tube, &start.law, start.nominal.time);
-    let result = sqp::solve(&mut nlp, sqp, log);
-    Some((result, nlp))
+    let mut iterations = Vec::new();
+    for iteration in 0..refine.omega_iterations.max(1) {
+        let result = sqp::solve(&mut nlp, &refine.sqp, &mut log);
+        let (law, rates) = nlp.law(&result.x);
+        let time = result.x[nlp.t()];
+        let s0 = &result.x[nlp.x(0)..nlp.x(0) + M::NS];
+        let checked = verify(model, spec, settings, s0, time, &law, &rates);
+        let entry = OmegaIteration {
+            iteration,
+            time,
+            sqp_iterations: result.iterations,
+            kkt_residual: result.kkt_residual,
+            verdict: checked.as_ref().ok().map(|(_, v)| *v),
+        };
+        outer(&entry);
+        iterations.push(entry);
+        let last = iteration + 1 == refine.omega_iterations.max(1);
+        match checked {
+            Ok((tube, verdict)) if !verdict.passes() && !last => {
+                nlp.set_omega(&tube);
+                nlp.set_guess(&result.x);
+            }
+            Ok((tube, verdict)) => {
+                return Some(Refined {
+                    result,
+                    time,
+                    law,
+                    rates,
+                    tube: Some(tube),
+                    verdict: Some(verdict),
+                    iterations,
+                    message: String::new(),
+                });
+            }
+            Err(message) => {
+                return Some(Refined {
+                    result,
+                    time,
+                    law,
+                    rates,
+                    tube: None,
+                    verdict: None,
+                    iterations,
+                    message,
+                });
+            }
+        }
+    }
+    unreachable!("the last outer iteration returns")
 }

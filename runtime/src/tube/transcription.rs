@@ -212,6 +212,33 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         self.guess = Some(x);
     }
 
+    /// Starts the solver from `x` (a point of this problem, e.g. the last
+    /// solution before Ω changed).
+    pub fn set_guess(&mut self, x: &[f64]) {
+        assert_eq!(x.len(), self.n_vars(), "a point of this problem");
+        self.guess = Some(x.to_vec());
+    }
+
+    /// The feedback law at `x` (gains unscaled, `K = K̃ D⁻¹`) and its λ, κ
+    /// per piece.
+    pub fn law(&self, x: &[f64]) -> (Vec<FeedbackPiece>, Vec<(f64, f64)>) {
+        let l = self.layout;
+        let n = l.ns;
+        (0..self.pieces())
+            .map(|k| {
+                let p = &x[self.p(k)..self.p(k) + l.np()];
+                let gain = (0..l.nv * n)
+                    .map(|e| p[l.gain(e / n, e % n)] / self.d[e % n])
+                    .collect();
+                let piece = FeedbackPiece {
+                    v_ref: p[..l.nv].to_vec(),
+                    gain,
+                };
+                (piece, (p[l.lambda()], p[l.kappa()]))
+            })
+            .unzip()
+    }
+
     /// `D⁻¹Q_T D⁻¹ − Q̃_N` (full) for the packed Q̃_N.
     fn terminal_gap(&self, q_n: &[f64]) -> Vec<f64> {
         let n = self.layout.ns;
