@@ -424,6 +424,11 @@ fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
 /// bound made SQP fail at once, see bench/README.md).
 const GAIN_BOUND: f64 = 100.0;
 
+/// (14)'s rows are imposed this far inside their bounds (a fraction of a
+/// bound's half-width, of a piece's strength): the law's own tube,
+/// integrated with the scenario's substeps, is checked on the same rows.
+const REFINE_MARGIN: f64 = 3e-3;
+
 /// (14) from the zero-order result as `args` ask (SQP iterations per outer
 /// iteration, outer iterations); its law checked on its own tube and, with
 /// --monte-carlo, simulated. Iterations on stderr, the outcome as JSON.
@@ -439,6 +444,7 @@ fn refined<M: Model + Sync>(
     let refine_settings = RefineSettings {
         gain_bound: GAIN_BOUND,
         omega_iterations: args.omega_iterations,
+        margin: REFINE_MARGIN,
         sqp: SqpSettings {
             max_iterations: args.refine,
             ..settings.sqp.clone()

@@ -116,6 +116,7 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
     let refine_settings = RefineSettings {
         gain_bound: 100.0,
         omega_iterations: 2,
+        margin: 0.0,
         sqp: SqpSettings {
             max_iterations: 100,
             ..SqpSettings::default()

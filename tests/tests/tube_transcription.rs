@@ -45,6 +45,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         gain_bound: 100.0,
         lambda: (1e-3, 1e3),
         kappa: (1e-3, 1e3),
+        margin: 0.01,
     };
     let s0: Vec<f64> = nominal.initial.iter().map(|v| v.unwrap()).collect();
     let mut r = rng(21);

@@ -6,7 +6,9 @@
 //! step itself produces, so it is taken as a predictor–corrector: bound the
 //! tube at the step's start, integrate, bound the tube at the end, and
 //! re-integrate with the larger of both bounds per row; both tubes are first
-//! inflated by `(1 + β)`, which covers the tubes between the two ends.
+//! inflated by `(1 + β)`, which covers the tubes between the two ends. If
+//! the corrected end leaves the inflated end it was bounded on, it is
+//! bounded in turn and the step corrected again.
 //! λ and κ are given per piece (a solution of (14)) or follow the weighted
 //! trace rule, which minimises the weighted trace of Q̇ at each instant:
 //! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
@@ -127,18 +129,26 @@ pub fn propagate<M: Model>(
             step(
                 model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &start.0, &mut next,
             );
-            unpack(n, &next[n..], &mut full);
-            let predicted = full.clone();
-            let end = inflated_bounds(model, settings, &next[..n], &full)?;
-            let bounds = (max(&start.0, &end.0), max(&start.1, &end.1));
-            let (lam, kap) = step(
-                model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
-            );
+            // Corrected again (at most CORRECTIONS times) while the end
+            // leaves the inflated tube its bound was computed on.
+            let mut bounds = start.clone();
+            let (mut lam, mut kap, mut contained) = (0.0, 0.0, f64::INFINITY);
+            for _ in 0..CORRECTIONS {
+                unpack(n, &next[n..], &mut full);
+                let predicted = full.clone();
+                let end = inflated_bounds(model, settings, &next[..n], &full)?;
+                bounds = (max(&bounds.0, &end.0), max(&bounds.1, &end.1));
+                (lam, kap) = step(
+                    model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
+                );
+                unpack(n, &next[n..], &mut full);
+                contained = containment(&predicted, &full, settings.inflation);
+                if contained <= 1.0 {
+                    break;
+                }
+            }
             let omega = settings.bounder.omega(&bounds.0);
-            unpack(n, &next[n..], &mut full);
-            tube.containment =
-                tube.containment
-                    .max(containment(&predicted, &full, settings.inflation));
+            tube.containment = tube.containment.max(contained);
             x.copy_from_slice(&next);
             unpack(n, &x[n..], &mut full);
             tube.t
@@ -153,6 +163,10 @@ pub fn propagate<M: Model>(
     }
     Ok(tube)
 }
+
+/// Corrector passes per step at most: the first suffices for a slowly
+/// changing tube; a fast one (a strong feedback) may need more.
+const CORRECTIONS: usize = 3;
 
 /// One RK4 step of piece `k` from `x` with Ω from the row bounds `rows` and
 /// λ, κ as the settings give them (written into `p`); returns (λ, κ).

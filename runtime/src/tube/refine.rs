@@ -24,6 +24,8 @@ pub struct RefineSettings {
     pub gain_bound: f64,
     /// Outer iterations (solves of (14) with Ω recomputed between them).
     pub omega_iterations: usize,
+    /// [`RobustSpec::margin`].
+    pub margin: f64,
     /// The SQP of each solve.
     pub sqp: SqpSettings,
 }
@@ -87,6 +89,7 @@ pub fn refine<M: Model>(
         gain_bound: refine.gain_bound,
         lambda: settings.lambda,
         kappa: settings.kappa,
+        margin: refine.margin,
     };
     let mut nlp = TubeShooting::new(model, robust, &piece_scales(model));
     nlp.set_omega(tube);

@@ -45,6 +45,10 @@ pub struct RobustSpec {
     pub lambda: Bound,
     /// Bounds of κ.
     pub kappa: Bound,
+    /// Every tightened row is imposed `≤ −margin` (rows are scaled to O(1):
+    /// by a bound's half-width, a piece's strength), so that a tube
+    /// integrated more finely than (14)'s steps still meets it.
+    pub margin: f64,
 }
 
 /// The multiple-shooting NLP of a model and a robust OCP.
@@ -509,6 +513,9 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
                 jac[e..e + nx].copy_from_slice(&grads[q * nt..q * nt + nx]);
                 e += nx;
             }
+        }
+        for v in &mut values[n_eq..] {
+            *v += self.spec.margin;
         }
         if self.work.record {
             self.work.record = false;
