@@ -35,6 +35,7 @@
 //! steps_per_piece = 10
 //! path_constraints = "nodes"         # nodes | steps (also after every RK4 step) | off
 //! initial_time = 1.0                 # guess of T; default 1 s clamped into `time`
+//! starts = [0.8, 1.5, 2.0]           # optional: the guesses of T of a multi-start
 //!
 //! [parameters]                       # optional: spec parameters by name
 //! tau = 45e3
@@ -168,6 +169,10 @@ pub struct Transcription {
     pub path_constraints: PathConstraints,
     /// Initial guess of T (s); `None` for 1 s clamped into `bounds.time`.
     pub initial_time: Option<f64>,
+    /// The initial times (s) of a multi-start (`vitrum nominal` solves from
+    /// each and keeps the best, [`crate::ocp::solve_multistart`]); `None`
+    /// for the one start `initial_time`.
+    pub starts: Option<Vec<f64>>,
 }
 
 impl Default for Transcription {
@@ -179,6 +184,7 @@ impl Default for Transcription {
             steps_per_piece: 10,
             path_constraints: PathConstraints::Nodes,
             initial_time: None,
+            starts: None,
         }
     }
 }
@@ -372,10 +378,12 @@ impl Scenario {
     /// resolves `"gravity-holding"` torques as `u = −h(θ, 0)` (w = 0), and
     /// checks that every vector has NQ entries, every bound is non-empty, the
     /// time bounds are positive and finite, `pieces` and `steps_per_piece`
-    /// are ≥ 1, the fixed entries of both boundary states lie within the θ,
-    /// θ̇ and u bounds, and a boundary state without free entries satisfies
-    /// the model's smooth constraint pieces `c(s, 0) ≤ 0`. Whether
-    /// `model` is the model the scenario names is the caller's business.
+    /// are ≥ 1, `initial_time` and every entry of a non-empty `starts` lie
+    /// within `bounds.time`, the fixed entries of both boundary states lie
+    /// within the θ, θ̇ and u bounds, and a boundary state without free
+    /// entries satisfies the model's smooth constraint pieces `c(s, 0) ≤ 0`.
+    /// Whether `model` is the model the scenario names is the caller's
+    /// business.
     ///
     /// On error the model's parameters are left as they were, and every
     /// problem found is reported.
@@ -448,10 +456,23 @@ impl Scenario {
             );
         }
         let initial_time = tr.initial_time.unwrap_or(1.0_f64.max(t_lo).min(t_hi));
-        if tr.initial_time.is_some() && !(t_lo <= initial_time && initial_time <= t_hi) {
+        let given = tr
+            .initial_time
+            .map(|t| ("transcription.initial_time".to_owned(), t));
+        let listed = (tr.starts.iter().flatten().enumerate())
+            .map(|(i, &t)| (format!("transcription.starts[{i}]"), t));
+        for (field, t) in given.into_iter().chain(listed) {
+            if !(t_lo <= t && t <= t_hi) {
+                errors.at_value(
+                    field,
+                    format!("{t} is outside bounds.time = [{t_lo}, {t_hi}]"),
+                );
+            }
+        }
+        if tr.starts.as_ref().is_some_and(Vec::is_empty) {
             errors.at_value(
-                "transcription.initial_time".into(),
-                format!("{initial_time} is outside bounds.time = [{t_lo}, {t_hi}]"),
+                "transcription.starts".into(),
+                "needs at least one initial time, got none".into(),
             );
         }
         errors.finish()?;
