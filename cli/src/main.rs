@@ -7,6 +7,7 @@ mod nominal;
 mod report;
 mod robust;
 mod scenario_file;
+mod starts;
 mod view;
 
 use clap::{Parser, Subcommand};

@@ -5,13 +5,16 @@
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name, tidy, write};
 use crate::scenario_file::{load_scenario, unknown_model};
+use crate::starts::{chosen, parse_starts, print_starts, starts_json};
 use clap::Args;
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vitrum::Model;
-use vitrum::ocp::{Excursion, Guess, NominalSolution, OcpSpec, PathConstraints, solve_nominal};
+use vitrum::ocp::{
+    Excursion, Guess, MultiStart, NominalSolution, OcpSpec, PathConstraints, solve_multistart,
+};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{HessianStrategy, IterationLog, SqpSettings, SqpStatus};
 
@@ -39,6 +42,12 @@ pub struct NominalArgs {
     /// derivatives, convexified) or `bfgs` (damped BFGS per piece).
     #[arg(long, default_value = "exact", value_parser = parse_hessian)]
     hessian: HessianStrategy,
+    /// Solve from K starts in parallel and keep the lowest T: the `--guess`
+    /// if given, then the scenario's `transcription.starts`, else initial
+    /// times T₀·2^(±j/2) around its `initial_time` (default: 1, or every
+    /// listed start).
+    #[arg(long, value_name = "K", value_parser = parse_starts)]
+    starts: Option<usize>,
 }
 
 /// A [`HessianStrategy`] by its kebab-case name.
@@ -91,6 +100,9 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         Some(path) => Some(read_guess::<M>(path, &spec)?),
         None => None,
     };
+    let listed = scenario.transcription.starts.as_deref();
+    let starts = chosen(args.starts, guess, listed, &spec)?;
+    let parallel = starts.len() > 1;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
 
@@ -102,33 +114,43 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         spec.steps_per_piece,
         constraints_name(spec.path_constraints),
     );
-    eprintln!(
-        "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}  {:>7}",
-        "iter", "objective", "kkt", "violation", "step", "alpha", "qp", "δ"
-    );
+    if parallel {
+        eprintln!("solving from {} starts in parallel …", starts.len());
+    } else {
+        eprintln!(
+            "{:>4}  {:>12}  {:>10}  {:>10}  {:>10}  {:>8}  {:>4}  {:>7}",
+            "iter", "objective", "kkt", "violation", "step", "alpha", "qp", "δ"
+        );
+    }
     let settings = SqpSettings {
         hessian: args.hessian,
         ..SqpSettings::default()
     };
     let started = Instant::now();
-    let solution = solve_nominal(&model, spec.clone(), guess, &settings, SUBSTEPS, |log| {
-        progress(log)
+    let result = solve_multistart(&model, &spec, starts, &settings, SUBSTEPS, |_, log| {
+        if !parallel {
+            progress(log)
+        }
     });
     let solve_seconds = started.elapsed().as_secs_f64();
+    if parallel {
+        print_starts(&result);
+    }
+    let solution = &result.best;
 
     let fine_steps = spec.steps_per_piece * SUBSTEPS;
-    let report = report_json::<M>(&solution, solve_seconds);
+    let report = report_json::<M>(&result, solve_seconds);
     let json_path = args.out.join("nominal.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write(&json_path, &(json_text + "\n"))?;
     let csv_path = args.out.join("nominal_trajectory.csv");
-    write(&csv_path, &trajectory_csv::<M>(&solution, fine_steps))?;
+    write(&csv_path, &trajectory_csv::<M>(solution, fine_steps))?;
     let mut written = vec![json_path, csv_path];
-    for (stem, figure) in figures_of(&model, &solution) {
+    for (stem, figure) in figures_of(&model, solution) {
         written.extend(figures::render(&figure, &args.out, stem)?);
     }
 
-    print_summary::<M>(&solution, solve_seconds, &written);
+    print_summary::<M>(&result, solve_seconds, &written);
     Ok(())
 }
 
@@ -172,7 +194,9 @@ fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
     solution.bounds.get(k).copied()
 }
 
-/// `nominal.json`: the status, `T`, the solver's figures, `nodes` (t, s, v),
+/// `nominal.json`: the status, `T`, the solver's figures, `nodes` (t, s, v)
+/// of the best start (`solve_seconds`: of all starts together), `starts`
+/// (every start, [`starts_json`]) and `best_start` (the winner's index),
 /// and the path constraints on the fine re-simulation (every RK4 step split
 /// in `SUBSTEPS`): `max_<measure>` and `tau` as before, and
 ///
@@ -188,7 +212,8 @@ fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
 ///
 /// with `violation = max(0, max − hi, lo − min)`. v is piecewise constant:
 /// its bounds hold wherever they hold at the nodes, so it has no entry.
-fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Value {
+fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
+    let solution = &result.best;
     let mut out = Map::new();
     out.insert("status".into(), json!(status_name(solution.status)));
     let message = (solution.status != SqpStatus::Solved || !solution.message.is_empty())
@@ -228,6 +253,8 @@ fn report_json<M: Model>(solution: &NominalSolution, solve_seconds: f64) -> Valu
         "nodes".into(),
         json!({"t": solution.node_t, "s": tidy(&solution.node_s), "v": tidy(&solution.node_v)}),
     );
+    out.insert("starts".into(), starts_json(result));
+    out.insert("best_start".into(), json!(result.winner));
     Value::Object(out)
 }
 
@@ -393,12 +420,22 @@ fn bound_levels(symbol: &str, bounds: &[Excursion]) -> Vec<Level> {
 }
 
 /// The short summary on stdout.
-fn print_summary<M: Model>(solution: &NominalSolution, solve_seconds: f64, written: &[PathBuf]) {
+fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[PathBuf]) {
+    let solution = &result.best;
     let status = status_name(solution.status);
     if solution.message.is_empty() {
         println!("status: {status}");
     } else {
         println!("status: {status} ({})", solution.message);
+    }
+    if result.starts.len() > 1 {
+        let t0 = result.starts[result.winner].initial_time;
+        println!(
+            "best of {} starts: start {} (T₀ = {} s)",
+            result.starts.len(),
+            result.winner,
+            short(t0)
+        );
     }
     println!(
         "T = {:.6} s, {} iterations in {solve_seconds:.2} s, KKT residual {:.2e}, max defect {:.2e}",

@@ -144,6 +144,14 @@ fn nominal_writes_json_csv_and_figures() {
     assert_eq!(v["tau"].as_f64(), Some(45e3));
     let t = v["T"].as_f64().unwrap();
     assert!(t > 0.0 && t <= 10.0, "T = {t}");
+    // One start, the scenario's initial_time: today's single solve.
+    assert_eq!(v["best_start"], 0);
+    let starts = v["starts"].as_array().unwrap();
+    assert_eq!(starts.len(), 1);
+    assert_eq!(
+        (starts[0]["T"].as_f64(), starts[0]["initial_time"].as_f64()),
+        (Some(t), Some(1.0))
+    );
     let nodes = &v["nodes"];
     assert_eq!(nodes["t"].as_array().unwrap().len(), 11);
     let s = nodes["s"].as_array().unwrap();
@@ -292,6 +300,89 @@ fn nominal_by_default_holds_every_path_constraint_between_nodes() {
     }
     let sigma = v["between_nodes"]["sigma_x"]["violation"].as_f64().unwrap();
     assert!(sigma <= 3e-3 * 45e3, "σx violation {sigma}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--starts K` solves from K initial times and reports each; the winner
+/// is the solved start of lowest T, the first of equals.
+#[test]
+fn nominal_starts_writes_every_start_and_the_winner() {
+    let dir = temp_dir("nominal-starts");
+    let (ok, stdout, stderr) = vitrum(&[
+        "nominal",
+        "--no-strain",
+        "--starts",
+        "3",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "vitrum nominal --starts 3 failed: {stderr}");
+    assert!(
+        stderr.contains("solving from 3 starts in parallel"),
+        "{stderr}"
+    );
+    assert!(stdout.contains("best of 3 starts: start "), "{stdout}");
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap()).unwrap();
+    let starts = v["starts"].as_array().unwrap();
+    let r = 2f64.sqrt();
+    for (s, t0) in starts.iter().zip([1.0, r, 1.0 / r]) {
+        let initial_time = s["initial_time"].as_f64().unwrap();
+        assert!((initial_time - t0).abs() <= 1e-15, "{s}");
+        assert_eq!(s["guess"], false);
+        for key in ["status", "message", "T", "iterations", "solve_seconds"] {
+            assert!(s.get(key).is_some(), "missing `{key}` in {s}");
+        }
+    }
+    assert_eq!(starts.len(), 3);
+    let winner = v["best_start"].as_u64().unwrap() as usize;
+    let t = v["T"].as_f64().unwrap();
+    assert_eq!(starts[winner]["T"].as_f64(), Some(t));
+    assert_eq!(
+        (v["status"].as_str(), starts[winner]["status"].as_str()),
+        (Some("solved"), Some("solved"))
+    );
+    for (i, s) in starts.iter().enumerate() {
+        if s["status"] == "solved" {
+            let ti = s["T"].as_f64().unwrap();
+            assert!(ti > t || (ti == t && i >= winner), "start {i}: {s}");
+        }
+    }
+
+    let (ok, _, stderr) = vitrum(&["nominal", "--starts", "0"]);
+    assert!(!ok && !stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("`0` is not a number of starts"), "{stderr}");
+
+    // Listed starts: all of them by default, no more than them.
+    let good = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/youbot_glass.toml"
+    ))
+    .unwrap();
+    let listed = dir.join("listed.toml");
+    let text = good.replace(
+        "initial_time = 1.0",
+        "starts = [0.8, 1.5]\ninitial_time = 1.0",
+    );
+    std::fs::write(&listed, text).unwrap();
+    let out = dir.join("listed");
+    let scenario = listed.to_str().unwrap();
+    let (ok, _, stderr) = vitrum(&[
+        "nominal",
+        "--scenario",
+        scenario,
+        "--starts",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok && !stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr
+            .contains("--starts 3: there are only 2 starts (the scenario's transcription.starts)"),
+        "{stderr}"
+    );
+    assert!(!out.join("nominal.json").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
