@@ -153,10 +153,10 @@ def rk4_piece(ode, n_steps, dtau, sym=ca.MX):
     return ca.Function("Phi", [s, v, T], [x], ["s", "v", "T"], ["s_next"], opts)
 
 
-def boundary_states(fns):
+def boundary_states(fns, theta0=THETA0, thetaT=THETAT):
     """``s_0``, ``s_N`` at rest with the gravity-holding torques ``u = −h(θ, 0)``."""
     out = []
-    for theta in (THETA0, THETAT):
+    for theta in (theta0, thetaT):
         st = np.concatenate([theta, np.zeros(6)])
         st[6:] = -np.asarray(fns["h"](st)).ravel()
         out.append(st)
@@ -179,7 +179,6 @@ class NominalOCP:
         N = n_pieces
         self.dtau = 1.0 / (N * rk4_steps)
         self.Phi = rk4_piece(self.fns["ode"], rk4_steps, self.dtau)
-        self.s0, self.sN = boundary_states(self.fns)
 
         st = ca.SX.sym("s", 9)
         self.strain_fun = ca.Function(
@@ -199,30 +198,7 @@ class NominalOCP:
         x = ca.vertcat(*xs)
         g = ca.vertcat(*g)
         self.nx, self.ng = x.shape[0], g.shape[0]
-
-        # bounds
-        lbx, ubx, x0 = [], [], []
-        th_lo, th_hi = [b[0] for b in THETA_BOUNDS], [b[1] for b in THETA_BOUNDS]
-        u_lo, u_hi = [b[0] for b in U_BOUNDS], [b[1] for b in U_BOUNDS]
-        free_lo, free_hi = [-np.inf] * 3, [np.inf] * 3
-        u0, uT = self.s0[6:], self.sN[6:]
-        th0, thT = np.array(THETA0), np.array(THETAT)
-        v_guess = (uT - u0) / T_GUESS
-        for k in range(N + 1):
-            if k == 0:
-                lbx += list(self.s0); ubx += list(self.s0)
-            elif k == N:
-                lbx += list(self.sN); ubx += list(self.sN)
-            else:
-                lbx += th_lo + free_lo + u_lo
-                ubx += th_hi + free_hi + u_hi
-            a = k / N
-            x0 += list((1 - a) * th0 + a * thT) + [0.0] * 3 + list((1 - a) * u0 + a * uT)
-            if k < N:
-                lbx += [-K_L] * 3; ubx += [K_L] * 3
-                x0 += list(v_guess)
-        lbx.append(T_BOUNDS[0]); ubx.append(T_BOUNDS[1]); x0.append(T_GUESS)
-        self.lbx, self.ubx, self.x0 = (np.array(z, dtype=float) for z in (lbx, ubx, x0))
+        self.set_poses(THETA0, THETAT)
         self.lbg = np.zeros(self.ng)
         self.ubg = np.zeros(self.ng)
         # strain rows: -inf <= g <= 0
@@ -240,6 +216,35 @@ class NominalOCP:
             opts["expand"] = True
         self.solver = ca.nlpsol("nominal_ocp", "ipopt", {"x": x, "f": T, "g": g}, opts)
         self.build_seconds = time.perf_counter() - t0
+
+    def set_poses(self, theta0, thetaT):
+        """The boundary poses θ(0), θ(T), at rest with gravity-holding torques:
+        they enter through the variable bounds and the guess only, so one
+        (compiled) solver serves every pose pair."""
+        self.s0, self.sN = boundary_states(self.fns, theta0, thetaT)
+        N = self.N
+        lbx, ubx, x0 = [], [], []
+        th_lo, th_hi = [b[0] for b in THETA_BOUNDS], [b[1] for b in THETA_BOUNDS]
+        u_lo, u_hi = [b[0] for b in U_BOUNDS], [b[1] for b in U_BOUNDS]
+        free_lo, free_hi = [-np.inf] * 3, [np.inf] * 3
+        u0, uT = self.s0[6:], self.sN[6:]
+        th0, thT = np.array(theta0), np.array(thetaT)
+        v_guess = (uT - u0) / T_GUESS
+        for k in range(N + 1):
+            if k == 0:
+                lbx += list(self.s0); ubx += list(self.s0)
+            elif k == N:
+                lbx += list(self.sN); ubx += list(self.sN)
+            else:
+                lbx += th_lo + free_lo + u_lo
+                ubx += th_hi + free_hi + u_hi
+            a = k / N
+            x0 += list((1 - a) * th0 + a * thT) + [0.0] * 3 + list((1 - a) * u0 + a * uT)
+            if k < N:
+                lbx += [-K_L] * 3; ubx += [K_L] * 3
+                x0 += list(v_guess)
+        lbx.append(T_BOUNDS[0]); ubx.append(T_BOUNDS[1]); x0.append(T_GUESS)
+        self.lbx, self.ubx, self.x0 = (np.array(z, dtype=float) for z in (lbx, ubx, x0))
 
     # -- layout helpers ------------------------------------------------------------
     def unpack(self, x):
