@@ -199,7 +199,7 @@ mod tests {
         let times = spread_initial_times(1.0, (0.05, 10.0), 5);
         assert_near(&times, &[1.0, r, 1.0 / r, 2.0, 0.5]);
         assert_eq!(spread_initial_times(1.0, (0.05, 10.0), 3), times[..3]);
-        assert_eq!(spread_initial_times(1.0, (0.05, 10.0), 0), []);
+        assert!(spread_initial_times(1.0, (0.05, 10.0), 0).is_empty());
         // At the upper bound only the lower side has room; then midpoints.
         let times = spread_initial_times(1.0, (0.6, 1.0), 4);
         let midpoints = [2f64.powf(-0.25), 2f64.powf(-0.125)];
