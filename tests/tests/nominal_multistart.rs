@@ -7,7 +7,7 @@ use vitrum::ocp::{
     MultiStart, OcpSpec, PathConstraints, Start, solve_multistart, solve_nominal,
     spread_initial_times,
 };
-use vitrum::scenario::{Scenario, ScenarioError};
+use vitrum::scenario::{Diagnostic, Scenario, ScenarioError};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum_models::{YOUBOT_GLASS_SCENARIO, YoubotGlass};
 
@@ -134,7 +134,7 @@ fn no_start_solved_is_a_status_with_the_reason() {
 
 /// The validation errors of the case study with `starts = {list}` added to
 /// its `[transcription]`, and the line it is on.
-fn starts_errors(list: &str) -> (Vec<(String, String, Option<(usize, usize)>)>, usize) {
+fn starts_errors(list: &str) -> (Vec<Diagnostic>, usize) {
     let text = YOUBOT_GLASS_SCENARIO.replace(
         "initial_time = 1.0",
         &format!("starts = {list}\ninitial_time = 1.0"),
@@ -145,13 +145,7 @@ fn starts_errors(list: &str) -> (Vec<(String, String, Option<(usize, usize)>)>, 
         + 1;
     let scenario = Scenario::from_toml_str(&text, FILE).unwrap();
     match scenario.resolve(&mut YoubotGlass::default()) {
-        Err(ScenarioError::Invalid(ds)) => {
-            let found = ds
-                .into_iter()
-                .map(|d| (d.field.clone(), d.to_string(), d.location))
-                .collect();
-            (found, line)
-        }
+        Err(ScenarioError::Invalid(ds)) => (ds, line),
         other => panic!("expected validation errors, got {other:?}"),
     }
 }
@@ -174,19 +168,20 @@ fn listed_starts_are_read_and_bad_ones_are_located() {
         (4, 33, "0 is outside bounds.time = [0.05, 10]"),
     ];
     assert_eq!(found.len(), expected.len(), "{found:#?}");
-    for ((field, text, location), (i, column, message)) in found.iter().zip(expected) {
+    for (d, (i, column, message)) in found.iter().zip(expected) {
+        let (field, text) = (&d.field, d.to_string());
         assert_eq!(field, &format!("transcription.starts[{i}]"));
-        assert_eq!(*location, Some((line, column)), "{text}");
+        assert_eq!(d.location, Some((line, column)), "{text}");
         let head = format!("{FILE}:{line}:{column}: error: {field}: {message}\n");
         assert!(text.starts_with(&head), "{text}\nexpected {head}");
     }
 
     let (found, _) = starts_errors("[]");
     assert_eq!(found.len(), 1, "{found:#?}");
-    assert_eq!(found[0].0, "transcription.starts");
+    assert_eq!(found[0].field, "transcription.starts");
+    let message = &found[0].message;
     assert!(
-        found[0].1.contains("needs at least one initial time"),
-        "{}",
-        found[0].1
+        message.contains("needs at least one initial time"),
+        "{message}"
     );
 }
