@@ -131,7 +131,7 @@ pub fn propagate<M: Model>(
             );
             // Corrected again (at most CORRECTIONS times) while the end
             // leaves the inflated tube its bound was computed on.
-            let mut bounds = start.clone();
+            let mut bounds = start;
             let (mut lam, mut kap, mut contained) = (0.0, 0.0, f64::INFINITY);
             for _ in 0..CORRECTIONS {
                 unpack(n, &next[n..], &mut full);

@@ -111,36 +111,27 @@ pub fn refine<M: Model>(
         outer(&entry);
         iterations.push(entry);
         let last = iteration + 1 == refine.omega_iterations.max(1);
-        match checked {
-            Ok((tube, verdict)) if !verdict.passes() && !last => {
-                nlp.set_omega(&tube);
-                nlp.set_guess(&result.x);
-            }
-            Ok((tube, verdict)) => {
-                return Some(Refined {
-                    result,
-                    time,
-                    law,
-                    rates,
-                    tube: Some(tube),
-                    verdict: Some(verdict),
-                    iterations,
-                    message: String::new(),
-                });
-            }
-            Err(message) => {
-                return Some(Refined {
-                    result,
-                    time,
-                    law,
-                    rates,
-                    tube: None,
-                    verdict: None,
-                    iterations,
-                    message,
-                });
-            }
+        let (tube, verdict, message) = match checked {
+            Ok((tube, verdict)) => (Some(tube), Some(verdict), String::new()),
+            Err(message) => (None, None, message),
+        };
+        if let (Some(tube), Some(verdict), false) = (&tube, verdict, last)
+            && !verdict.passes()
+        {
+            nlp.set_omega(tube);
+            nlp.set_guess(&result.x);
+            continue;
         }
+        return Some(Refined {
+            result,
+            time,
+            law,
+            rates,
+            tube,
+            verdict,
+            iterations,
+            message,
+        });
     }
     unreachable!("the last outer iteration returns")
 }
