@@ -111,67 +111,96 @@ impl Dopri5 {
         t1: f64,
         v: impl Fn(f64) -> Vec<f64>,
         w: impl Fn(f64) -> Vec<f64>,
-        mut accepted: impl FnMut(f64, &[f64]),
+        accepted: impl FnMut(f64, &[f64]),
     ) -> Result<Vec<f64>, IntegrationError> {
-        let ns = M::NS;
+        let u0 = M::NS - M::NQ;
         let rate = |t: f64, s: &[f64], out: &mut [f64]| {
             m.dynamics(s, &w(t), out);
-            let u0 = ns - M::NQ;
             for (o, vi) in out[u0..].iter_mut().zip(v(t)) {
                 *o += vi;
             }
         };
         let mut s = s0.to_vec();
+        self.solve(t0, &mut s, t1, &mut 0.0, rate, accepted)?;
+        Ok(s)
+    }
+
+    /// Integrates `ẏ = rate(t, y)` (any dimension) from `(t0, y)` to `t1` in
+    /// place, calling `accepted(t, y)` after every accepted step. `step` is
+    /// the first trial step (0: a hundredth of the span) and returns the
+    /// next one, so that consecutive calls over short spans do not start
+    /// from scratch.
+    pub fn solve(
+        &self,
+        t0: f64,
+        y: &mut [f64],
+        t1: f64,
+        step: &mut f64,
+        mut rate: impl FnMut(f64, &[f64], &mut [f64]),
+        mut accepted: impl FnMut(f64, &[f64]),
+    ) -> Result<(), IntegrationError> {
+        let n = y.len();
         let mut t = t0;
-        let mut k: Vec<Vec<f64>> = vec![vec![0.0; ns]; 7];
-        let mut stage = vec![0.0; ns];
-        let mut next = vec![0.0; ns];
-        rate(t, &s, &mut k[0]);
+        let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; 7];
+        let mut stage = vec![0.0; n];
+        let mut next = vec![0.0; n];
+        rate(t, y, &mut k[0]);
         let span = t1 - t0;
-        let mut h = (span / 100.0).min(span);
+        let mut h = if *step > 0.0 { *step } else { span / 100.0 };
         for _ in 0..self.max_steps {
             if t >= t1 {
-                return Ok(s);
+                *step = h;
+                return Ok(());
             }
-            h = h.min(t1 - t);
-            if h <= 1e-14 * t.abs().max(1.0) {
+            // The last step lands on t1 exactly; `step` keeps the untruncated size.
+            let last = h >= t1 - t;
+            let hk = if last { t1 - t } else { h };
+            if hk <= 1e-14 * t.abs().max(1.0) {
+                if last {
+                    *step = h;
+                    return Ok(());
+                }
                 return Err(IntegrationError::StepTooSmall { t });
             }
             for st in 1..7 {
-                for i in 0..ns {
-                    stage[i] = s[i] + h * (0..st).map(|j| A[st][j] * k[j][i]).sum::<f64>();
+                for i in 0..n {
+                    stage[i] = y[i] + hk * (0..st).map(|j| A[st][j] * k[j][i]).sum::<f64>();
                 }
-                rate(t + C[st] * h, &stage, &mut k[st]);
+                rate(t + C[st] * hk, &stage, &mut k[st]);
             }
             // k[6] was evaluated at the fifth-order solution (FSAL).
             next.copy_from_slice(&stage);
             let mut err2 = 0.0;
-            for i in 0..ns {
-                let e = h * (0..7).map(|j| E[j] * k[j][i]).sum::<f64>();
-                let scale = self.atol + self.rtol * s[i].abs().max(next[i].abs());
+            for i in 0..n {
+                let e = hk * (0..7).map(|j| E[j] * k[j][i]).sum::<f64>();
+                let scale = self.atol + self.rtol * y[i].abs().max(next[i].abs());
                 err2 += (e / scale).powi(2);
             }
-            let err = (err2 / ns as f64).sqrt();
+            let err = (err2 / n as f64).sqrt();
             if !err.is_finite() || next.iter().any(|x| !x.is_finite()) {
-                if h < 1e-12 {
+                if hk < 1e-12 {
                     return Err(IntegrationError::NonFinite { t });
                 }
-                h *= 0.2;
+                h = hk * 0.2;
                 continue;
             }
             if err <= 1.0 {
-                t += h;
-                s.copy_from_slice(&next);
-                let last = k[6].clone();
-                k[0].copy_from_slice(&last);
-                accepted(t, &s);
+                t = if last { t1 } else { t + hk };
+                y.copy_from_slice(&next);
+                let (first, rest) = k.split_at_mut(6);
+                first[0].copy_from_slice(&rest[0]);
+                accepted(t, y);
             }
             let factor = if err == 0.0 {
                 5.0
             } else {
                 (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
             };
-            h *= factor;
+            h = if last && err <= 1.0 {
+                h.max(hk * factor)
+            } else {
+                hk * factor
+            };
         }
         Err(IntegrationError::TooManySteps {
             steps: self.max_steps,
