@@ -38,6 +38,9 @@ pub struct NominalSolution {
     pub node_s: Vec<Vec<f64>>,
     /// Controls v_k (one per piece).
     pub node_v: Vec<Vec<f64>>,
+    /// The multipliers of the NLP's rows (defects, then path rows) from the
+    /// last QP: with the solution, a warm start of a related solve.
+    pub multipliers: Vec<f64>,
     /// Each constraint's bound (`M::MEASURES` order).
     pub bounds: Vec<f64>,
     /// The solution re-simulated finely.
@@ -145,15 +148,8 @@ pub fn solve_nominal<M: Model>(
     }
     let result = sqp::solve(&mut nlp, settings, log);
     let spec = nlp.spec().clone();
-    let (n, ns, nq) = (spec.pieces, M::NS, M::NQ);
-    let x = &result.x;
-    let time = x[nlp.t()];
-    let node_s: Vec<Vec<f64>> = (0..=n)
-        .map(|k| x[MultipleShooting::<M>::s(k)..][..ns].to_vec())
-        .collect();
-    let node_v: Vec<Vec<f64>> = (0..n)
-        .map(|k| x[MultipleShooting::<M>::v(k)..][..nq].to_vec())
-        .collect();
+    let (n, ns) = (spec.pieces, M::NS);
+    let (node_s, node_v, time) = nlp.unpack(&result.x);
     let node_t = (0..=n).map(|k| time * k as f64 / n as f64).collect();
     let max_defect = defects(model, &nlp.rk4(), &node_s, &node_v, time);
     let mut bounds = vec![0.0; M::MEASURES.len()];
@@ -165,6 +161,7 @@ pub fn solve_nominal<M: Model>(
     let fine = resimulate(model, &fine_rk4, &node_s[0], &node_v, time);
     let between_nodes = BetweenNodes::of(&fine, &spec, &bounds);
     NominalSolution {
+        multipliers: result.multipliers,
         status: result.status,
         message: result.message,
         time,

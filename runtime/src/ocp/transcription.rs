@@ -33,8 +33,10 @@ pub struct MultipleShooting<'m, M: Model> {
     /// evaluation), reused by the exact Hessian.
     traces: Vec<Trace>,
     traced_x: Vec<f64>,
-    /// Where the solver starts, if not from the default guess.
+    /// Where the solver starts, if not from the default guess …
     guess: Option<Guess>,
+    /// … and the multipliers it starts with, if any.
+    multipliers: Option<Vec<f64>>,
 }
 
 /// Index helpers of the variable vector.
@@ -90,6 +92,7 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             traces: vec![Trace::default(); spec.pieces],
             traced_x: Vec::new(),
             guess: None,
+            multipliers: None,
             rows: PathRows::new(model, &spec),
             spec,
             rk4,
@@ -111,6 +114,47 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
         self.guess = Some(guess);
     }
 
+    /// Starts the solver with multipliers of the rows (defects, then path
+    /// rows; e.g. [`Self::tail_multipliers`] of an earlier solve), so that
+    /// its first QP has the exact Hessian: `z` scaled by the c > 0 that makes
+    /// the stationarity in T hold at the starting point, `1 + c Σᵣ zᵣ
+    /// ∂cᵣ/∂T = 0` (the objective is T alone, so the stationarity in s and
+    /// v is homogeneous in the multipliers and keeps holding). Without such
+    /// a c (T's sum ≥ 0), the solver starts without multipliers.
+    pub fn warm_start_multipliers(&mut self, z: &[f64]) {
+        assert_eq!(
+            z.len(),
+            self.n_eq() + self.n_ineq(),
+            "multipliers of another problem"
+        );
+        let mut x = vec![0.0; self.n_vars()];
+        self.initial_guess(&mut x);
+        let structure = self.jacobian_structure();
+        let (mut c, mut jac) = (vec![0.0; z.len()], vec![0.0; structure.len()]);
+        self.constraints(&x, &mut c, Some(&mut jac));
+        let t = self.t();
+        let along_t: f64 = (structure.iter().zip(&jac))
+            .filter(|((_, col), _)| *col == t)
+            .map(|((row, _), d)| z[*row] * d)
+            .sum();
+        let scale = -1.0 / along_t;
+        self.multipliers =
+            (scale.is_finite() && scale > 0.0).then(|| z.iter().map(|zr| scale * zr).collect());
+    }
+
+    /// This problem's row multipliers `z` carried to the same problem on
+    /// its pieces k.. with the state at node k fixed: the defects and path
+    /// rows of those pieces, without node k's path rows (a fixed initial
+    /// state has none). With the tail of the solution, the warm start of a
+    /// shrinking-horizon re-solve.
+    pub fn tail_multipliers(&self, z: &[f64], k: usize) -> Vec<f64> {
+        let n_eq = self.n_eq();
+        let mut tail = z[k * M::NS..n_eq].to_vec();
+        let path = n_eq + self.first_row(k) + self.node_rows(k);
+        tail.extend_from_slice(&z[path..n_eq + self.n_ineq()]);
+        tail
+    }
+
     /// The OCP being solved.
     pub fn spec(&self) -> &OcpSpec {
         &self.spec
@@ -119,6 +163,14 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     /// The RK4 scheme of one piece.
     pub fn rk4(&self) -> Rk4 {
         self.rk4
+    }
+
+    /// The node states s₀…s_N, controls v₀…v_{N−1} and T of a point x.
+    pub fn unpack(&self, x: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
+        let n = self.spec.pieces;
+        let s = (0..=n).map(|k| x[Self::s(k)..][..M::NS].to_vec()).collect();
+        let v = (0..n).map(|k| x[Self::v(k)..][..M::NQ].to_vec()).collect();
+        (s, v, x[self.t()])
     }
 }
 
@@ -133,6 +185,16 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
 
     fn n_ineq(&self) -> usize {
         self.first_row(self.spec.pieces)
+    }
+
+    fn initial_multipliers(&self, z: &mut [f64]) -> bool {
+        match &self.multipliers {
+            Some(m) => {
+                z.copy_from_slice(m);
+                true
+            }
+            None => false,
+        }
     }
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {

@@ -94,6 +94,18 @@ pub fn solve(
     let mut next_active = active.clone();
     let mut z = vec![0.0; lay.n_rows];
     let (mut p_values, mut a_values, mut b) = (Vec::new(), Vec::new(), Vec::new());
+    // A warm start's multipliers give the first QP its exact Hessian and
+    // expected active rows: every equality, and the inequalities whose
+    // multiplier exceeds their slack at x (the QP's b at d = 0).
+    let mut warm_z = vec![0.0; lay.n_eq + lay.n_ineq];
+    let warm = nlp.initial_multipliers(&mut warm_z);
+    if warm {
+        for (r, &zr) in warm_z.iter().enumerate() {
+            z[lay.qp_row(r)] = zr;
+        }
+        lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
+        lay.update_active(&z, &b, &mut active);
+    }
     let (mut grads_old, mut grads_new) = (Vec::new(), Vec::new());
     let mut trial_c = vec![0.0; point.c.len()];
     let mut trial_grad = vec![0.0; n];
@@ -136,10 +148,11 @@ pub fn solve(
         let zc: Vec<f64> = (0..lay.n_eq + lay.n_ineq)
             .map(|r| z[lay.qp_row(r)])
             .collect();
-        if have_exact && iteration > 0 {
+        let with_multipliers = iteration > 0 || warm;
+        if have_exact && with_multipliers {
             have_exact = nlp.lagrangian_hessians(&point.x, &zc, &mut exact_blocks);
         }
-        let exact = have_exact && iteration > 0;
+        let exact = have_exact && with_multipliers;
         // Near feasibility the exact Hessian is convexified on the active
         // rows' null space (with δI if it has negative curvature there),
         // which keeps the Newton step; far from it, or if that fails, each
