@@ -7,6 +7,7 @@ mod nominal;
 mod report;
 mod robust;
 mod scenario_file;
+mod simulate;
 mod starts;
 mod view;
 
@@ -34,6 +35,9 @@ enum Command {
     /// Solve the robust time-optimal problem of a scenario's `[robust]`
     /// table; write robust.json, the tube as CSV and figures.
     Robust(robust::RobustArgs),
+    /// Simulate a controller in closed loop with the plant under noise,
+    /// many times (Monte Carlo); write simulate_<controller>.json.
+    Simulate(simulate::SimulateArgs),
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -47,6 +51,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => eval::run(&args),
         Command::Nominal(args) => nominal::run(&args),
         Command::Robust(args) => robust::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

@@ -5,21 +5,19 @@
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
 use crate::scenario_file::{load_scenario, unknown_model};
+use crate::simulate::{summary_json, with_progress};
 use clap::Args;
-use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::SeedableRng;
-use rayon::prelude::*;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 use vitrum::Model;
+use vitrum::closed_loop::{ClosedLoop, Noise, Summary, TubeLaw, campaign};
 use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
 use vitrum::tube::bounder::Bounder;
-use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
-use vitrum::tube::propagate::Tube;
+use vitrum::tube::propagate::{FeedbackPiece, Tube};
 use vitrum::tube::refine::{OmegaIteration, RefineSettings, refine};
 use vitrum::tube::zero_order::{
     ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
@@ -106,22 +104,20 @@ fn solve<M: Model + Sync>(
         .map(|tube| tube_backoffs(&model, &spec, tube, &result.law));
     let mut report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
     if let (Some(tube), true) = (&result.tube, args.monte_carlo > 0) {
-        let plant = Plant::new(
+        let summary = monte_carlo(
             &model,
             &spec,
+            &settings,
             tube,
             &result.law,
-            settings.substeps,
-            &settings.disturbance,
-        )
-        .ok_or("the tube's Q or Q_w is not positive definite: no Monte Carlo")?;
-        let summary = monte_carlo(&plant, args.monte_carlo);
+            args.monte_carlo,
+        )?;
         println!(
             "Monte Carlo: {} runs, {} left the tube, {} violated a constraint; largest (s − q)ᵀQ⁻¹(s − q) = {:.3}",
             args.monte_carlo,
-            summary["escapes"],
-            summary["violations"],
-            summary["worst_excursion"].as_f64().unwrap_or(f64::NAN)
+            summary["tube_escapes"],
+            summary["violating_runs"],
+            summary["max_excursion"].as_f64().unwrap_or(f64::NAN)
         );
         report["monte_carlo"] = summary;
     }
@@ -391,32 +387,32 @@ fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static s
     vec![("robust_sigma", sigma), ("robust_theta", theta)]
 }
 
-/// `runs` runs of the law, cycling through [`Noise::CAMPAIGN`], run k
-/// seeded by k (reproducible whatever the threads), with a progress bar.
-fn monte_carlo<M: Model + Sync>(plant: &Plant<M>, runs: usize) -> Value {
-    let bar = indicatif::ProgressBar::new(runs as u64).with_style(
-        indicatif::ProgressStyle::with_template("Monte Carlo {bar:40} {pos}/{len} ({eta})")
-            .expect("a valid template"),
-    );
-    let worst: Vec<RunWorst> = (0..runs)
-        .into_par_iter()
-        .map(|k| {
-            let mut r = ChaCha8Rng::seed_from_u64(k as u64);
-            let w = plant.run(Noise::CAMPAIGN[k % Noise::CAMPAIGN.len()], &mut r);
-            bar.inc(1);
-            w
-        })
-        .collect();
-    bar.finish_and_clear();
-    let all = worst.iter().fold(RunWorst::NONE, |a, &b| a.max(b));
-    json!({
-        "runs": runs,
-        "noises": Noise::CAMPAIGN.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>(),
-        "escapes": worst.iter().filter(|w| w.excursion > 1.0).count(),
-        "violations": worst.iter().filter(|w| w.violation > 0.0).count(),
-        "worst_excursion": all.excursion,
-        "worst_violation": all.violation,
-    })
+/// `runs` runs of the tube's law on the plant, cycling through every kind
+/// of noise, run k seeded by k, with a progress bar: the JSON of
+/// `vitrum simulate`'s summary.
+fn monte_carlo<M: Model + Sync>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    tube: &Tube,
+    law: &[FeedbackPiece],
+    runs: usize,
+) -> Result<Value, String> {
+    let controller = TubeLaw::new(tube, law, spec.steps_per_piece)
+        .ok_or("a Q of the tube is not positive definite: no Monte Carlo")?;
+    let plant = ClosedLoop::new(
+        model,
+        spec,
+        &settings.disturbance,
+        settings.substeps,
+        tube.t[1] - tube.t[0],
+    )
+    .ok_or("Q_w is not positive definite: no Monte Carlo")?;
+    let noises = &Noise::MIXED;
+    let all = with_progress(runs, |tick| {
+        campaign(&plant, &controller, noises, runs, 0, |_| tick())
+    });
+    Ok(summary_json(&Summary::of(&all), noises))
 }
 
 /// Scaled gains of (14) are bounded by this, `|K̃ᵢⱼ| = |Kᵢⱼ dⱼ|`; the
@@ -517,19 +513,10 @@ fn refined<M: Model + Sync>(
     });
     let monte_carlo_runs = args.monte_carlo;
     if let (Some(tube), true) = (&done.tube, monte_carlo_runs > 0) {
-        let plant = Plant::new(
-            model,
-            spec,
-            tube,
-            &done.law,
-            settings.substeps,
-            &settings.disturbance,
-        )
-        .ok_or("the refined tube's Q or Q_w is not positive definite: no Monte Carlo")?;
-        let summary = monte_carlo(&plant, monte_carlo_runs);
+        let summary = monte_carlo(model, spec, settings, tube, &done.law, monte_carlo_runs)?;
         println!(
             "Monte Carlo of (14)'s law: {} runs, {} left the tube, {} violated a constraint",
-            monte_carlo_runs, summary["escapes"], summary["violations"]
+            monte_carlo_runs, summary["tube_escapes"], summary["violating_runs"]
         );
         report["monte_carlo"] = summary;
     }

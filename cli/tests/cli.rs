@@ -525,11 +525,11 @@ fn robust_writes_json_csv_and_figures() {
     let mc = &v["monte_carlo"];
     assert_eq!(mc["runs"], 70);
     assert_eq!(
-        (mc["escapes"].as_u64(), mc["violations"].as_u64()),
+        (mc["tube_escapes"].as_u64(), mc["violating_runs"].as_u64()),
         (Some(0), Some(0)),
         "{mc}"
     );
-    assert!(mc["worst_excursion"].as_f64().unwrap() <= 1.0);
+    assert!(mc["max_excursion"].as_f64().unwrap() <= 1.0);
     let (t, t_nominal) = (v["T"].as_f64().unwrap(), v["T_nominal"].as_f64().unwrap());
     assert!(t > t_nominal, "robust T {t} ≤ nominal {t_nominal}");
     assert!((v["price"].as_f64().unwrap() - (t / t_nominal - 1.0)).abs() < 1e-12);
@@ -580,4 +580,55 @@ fn robust_writes_json_csv_and_figures() {
             assert!(out.join(format!("{stem}.{ext}")).is_file(), "{stem}.{ext}");
         }
     }
+}
+
+/// `vitrum simulate` of the nominal MPC: one run per boundary-noise kind,
+/// each reported with the summary that counts them.
+#[test]
+fn simulate_writes_every_run_and_their_summary() {
+    let dir = temp_dir("simulate");
+    let (ok, stdout, stderr) = vitrum(&[
+        "simulate",
+        "--controller",
+        "nominal",
+        "--runs",
+        "2",
+        "--noise",
+        "boundary",
+        "--seed",
+        "5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("nominal: 2 runs"), "{stdout}");
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("simulate_nominal.json")).unwrap())
+            .unwrap();
+    let (summary, runs) = (&v["summary"], v["runs"].as_array().unwrap());
+    assert_eq!((summary["runs"].as_u64(), runs.len()), (Some(2), 2));
+    assert_eq!(v["seed"], 5);
+    assert_eq!(runs[0]["noise"], "Boundary { switch: 1 }");
+    assert_eq!(runs[1]["noise"], "Boundary { switch: 10 }");
+    let strain = |r: &Value| r["violation"]["strain"].as_f64().unwrap();
+    let breaking = runs.iter().filter(|r| strain(r) > 0.0).count() as u64;
+    assert_eq!(
+        summary["violating_runs_by_kind"]["strain"].as_u64(),
+        Some(breaking)
+    );
+    let ratio = runs
+        .iter()
+        .map(|r| r["max_sigma_over_tau"].as_f64().unwrap())
+        .fold(0.0, f64::max);
+    assert_eq!(summary["max_sigma_over_tau"].as_f64(), Some(ratio));
+    assert!(ratio > 0.9, "the plan runs the strain near τ: {ratio}");
+    assert_eq!(summary["tube_escapes"], 0);
+    assert!(
+        summary["max_excursion"].is_null(),
+        "no tube in a nominal MPC: {summary}"
+    );
+    let replans: u64 = runs.iter().map(|r| r["replans"].as_u64().unwrap()).sum();
+    assert_eq!(summary["replans"].as_u64(), Some(replans));
+    let (ok, _, stderr) = vitrum(&["simulate", "--controller", "nominal", "--noise", "loud"]);
+    assert!(!ok && stderr.contains("loud"), "{stderr}");
 }

@@ -8,9 +8,11 @@
 //! that the same code evaluates on `f64` and on rigorous [`Interval`]s.
 //! [`ocp`] transcribes the nominal time-optimal problem by multiple shooting
 //! ([`rk4`]) and [`sqp`] solves it. [`tube`] bounds what a tube's
-//! linearisation leaves out ([`tube::bounder`]).
+//! linearisation leaves out ([`tube::bounder`]), and [`closed_loop`] runs
+//! the controllers on the plant under noise.
 #![allow(non_snake_case)]
 
+pub mod closed_loop;
 pub mod dopri5;
 mod model;
 pub mod nlp;

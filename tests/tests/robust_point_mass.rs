@@ -13,7 +13,6 @@ use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
-use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
 use vitrum::tube::propagate::{FeedbackPiece, Tube};
 use vitrum::tube::refine::{RefineSettings, refine};
 use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
@@ -153,20 +152,14 @@ fn assert_the_law_keeps_its_tube(
     s: &ZeroOrderSettings,
     seed: u64,
 ) {
-    let sp = spec();
-    let plant = Plant::new(model, &sp, tube, law, s.substeps, &s.disturbance).unwrap();
-    let mut r = common::rng(seed);
-    let mut worst = RunWorst::NONE;
-    for noise in Noise::CAMPAIGN.iter().cycle().take(70) {
-        worst = worst.max(plant.run(*noise, &mut r));
-    }
+    let worst = common::tube_law_campaign(model, &spec(), tube, law, s, 70, seed);
     eprintln!("{worst:?}");
     assert!(
-        worst.excursion <= 1.0 && worst.violation <= 0.0,
+        worst.tube_escapes == 0 && worst.violating_runs == 0 && worst.failed_runs == 0,
         "{worst:?}"
     );
     assert!(
-        worst.excursion > 0.05,
+        worst.max_excursion > Some(0.05),
         "the tube is far larger than any run: {worst:?}"
     );
 }

@@ -5,13 +5,11 @@
 //! and piecewise constant at several switching rates, on the boundary of W,
 //! and two greedy adversaries: one pushes the state outwards through the
 //! tube's boundary as fast as W allows, one pushes the most active strain
-//! piece up ([`vitrum::tube::monte_carlo`]).
+//! piece up ([`vitrum::closed_loop`]).
 
 mod common;
 
-use common::rng;
 use vitrum::scenario::Scenario;
-use vitrum::tube::monte_carlo::{Noise, Plant, RunWorst};
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::YoubotGlass;
 
@@ -24,37 +22,18 @@ fn the_robust_tube_contains_every_simulated_trajectory_and_keeps_every_constrain
     let result = solve_zero_order(&model, &spec, &settings, |it| eprintln!("{it:?}"));
     assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
     let tube = result.tube.unwrap();
-    let plant = Plant::new(
-        &model,
-        &spec,
-        &tube,
-        &result.law,
-        settings.substeps,
-        &settings.disturbance,
-    )
-    .unwrap();
-    let mut r = rng(11);
-    let mut worst = RunWorst::NONE;
-    for (k, noise) in Noise::CAMPAIGN.iter().cycle().take(210).enumerate() {
-        let w = plant.run(*noise, &mut r);
-        assert!(
-            w.excursion <= 1.0,
-            "run {k} ({noise:?}) leaves the tube: (s − q)ᵀQ⁻¹(s − q) = {}",
-            w.excursion
-        );
-        assert!(
-            w.violation <= 0.0,
-            "run {k} ({noise:?}) violates a path constraint by {}",
-            w.violation
-        );
-        worst = worst.max(w);
-    }
+    let worst = common::tube_law_campaign(&model, &spec, &tube, &result.law, &settings, 210, 11);
     eprintln!("over 210 runs: {worst:?}");
+    assert_eq!(worst.failed_runs, 0, "{worst:?}");
+    assert_eq!(worst.tube_escapes, 0, "runs left the tube: {worst:?}");
+    assert_eq!(
+        worst.violating_runs, 0,
+        "runs violated a path constraint: {worst:?}"
+    );
     // The tube is not trivially large: the adversaries reach a sizeable
     // part of it.
     assert!(
-        worst.excursion > 0.05,
-        "the tube is far larger than any trajectory: {}",
-        worst.excursion
+        worst.max_excursion > Some(0.05),
+        "the tube is far larger than any trajectory: {worst:?}"
     );
 }

@@ -9,7 +9,6 @@
 
 pub mod bounder;
 pub mod lqr;
-pub mod monte_carlo;
 pub mod ode;
 pub mod packed;
 pub mod propagate;

@@ -118,3 +118,36 @@ pub fn workspace_file(rel: &str) -> std::path::PathBuf {
         .join("..")
         .join(rel)
 }
+
+/// `runs` closed-loop runs of a tube's law on the plant of `model` under
+/// `W = E(0, settings.disturbance)`, cycling through every kind of noise
+/// (run k seeded by `seed + k`), checked at the tube's substeps.
+pub fn tube_law_campaign<M: vitrum::Model + Sync>(
+    model: &M,
+    spec: &vitrum::ocp::OcpSpec,
+    tube: &vitrum::tube::propagate::Tube,
+    law: &[vitrum::tube::propagate::FeedbackPiece],
+    settings: &vitrum::tube::zero_order::ZeroOrderSettings,
+    runs: usize,
+    seed: u64,
+) -> vitrum::closed_loop::Summary {
+    use vitrum::closed_loop::{ClosedLoop, Noise, Summary, TubeLaw, campaign};
+    let controller = TubeLaw::new(tube, law, spec.steps_per_piece).expect("a valid tube");
+    let period = tube.t[1] - tube.t[0];
+    let plant = ClosedLoop::new(
+        model,
+        spec,
+        &settings.disturbance,
+        settings.substeps,
+        period,
+    )
+    .expect("Q_w positive definite, s₀ given");
+    Summary::of(&campaign(
+        &plant,
+        &controller,
+        &Noise::MIXED,
+        runs,
+        seed,
+        |_| {},
+    ))
+}

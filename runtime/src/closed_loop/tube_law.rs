@@ -1,0 +1,78 @@
+//! The offline tube's feedback law, applied without re-solving.
+
+use super::{Controller, Decision, Law};
+use crate::tube::propagate::{FeedbackPiece, Tube};
+use nalgebra::DMatrix;
+
+/// `µ(t, x) = v_ref,k + K_k (x − q(t))` on piece k of a solved tube, whose
+/// centre q restarts from the tube's centre at every piece start.
+#[derive(Clone, Debug)]
+pub struct TubeLaw {
+    laws: Vec<Law>,
+}
+
+impl TubeLaw {
+    /// The law of `tube`, sampled `steps_per_piece` times per piece of
+    /// `law`; `None` if a sample's Q is not positive definite or the
+    /// sizes do not match.
+    pub fn new(tube: &Tube, law: &[FeedbackPiece], steps_per_piece: usize) -> Option<TubeLaw> {
+        if law.is_empty() || tube.t.len() != law.len() * steps_per_piece + 1 {
+            return None;
+        }
+        let n = tube.q[0].len();
+        let inverses = (tube.shape.iter())
+            .map(|q| {
+                let c = DMatrix::from_row_slice(n, n, q).cholesky()?;
+                // Row-major and column-major agree: Q⁻¹ is symmetric.
+                Some(c.inverse().as_slice().to_vec())
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let laws = (law.iter().enumerate())
+            .map(|(k, piece)| {
+                let (a, b) = (k * steps_per_piece, (k + 1) * steps_per_piece);
+                Law {
+                    start: tube.t[a],
+                    end: tube.t[b],
+                    v_ref: piece.v_ref.clone(),
+                    gain: piece.gain.clone(),
+                    centre: tube.q[a].clone(),
+                    samples: steps_per_piece,
+                    inverse_shapes: inverses[a..=b].to_vec(),
+                }
+            })
+            .collect();
+        Some(TubeLaw { laws })
+    }
+
+    /// The tube's end time (s).
+    pub fn arrival(&self) -> f64 {
+        self.laws.last().map_or(0.0, |l| l.end)
+    }
+}
+
+impl Controller for TubeLaw {
+    /// The law of the piece that contains t (the last one after the end).
+    fn decide(&mut self, t: f64, _s: &[f64]) -> Decision {
+        let arrival = self.arrival();
+        let tolerance = 1e-9 * arrival.max(1.0);
+        let k = self
+            .laws
+            .iter()
+            .rposition(|l| l.start <= t + tolerance)
+            .unwrap_or(0);
+        let mut law = self.laws[k].clone();
+        if t >= arrival - tolerance {
+            // Past the arrival: nothing left to follow.
+            law.start = t;
+            law.end = t;
+        }
+        Decision {
+            law,
+            replanned: false,
+            status: None,
+            message: String::new(),
+            solve_seconds: 0.0,
+            arrival,
+        }
+    }
+}
