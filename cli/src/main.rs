@@ -1,8 +1,10 @@
 //! `vitrum`: evaluate, expand and solve Vitrum models.
 
+mod controllers;
 mod eval;
 mod expand;
 mod figures;
+mod mpc;
 mod nominal;
 mod report;
 mod robust;
@@ -38,6 +40,9 @@ enum Command {
     /// Simulate a controller in closed loop with the plant under noise,
     /// many times (Monte Carlo); write simulate_<controller>.json.
     Simulate(simulate::SimulateArgs),
+    /// Run a controller for a real control loop: one JSON measurement per
+    /// line on stdin, one JSON control per line on stdout.
+    Mpc(mpc::MpcArgs),
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -52,6 +57,7 @@ fn main() -> ExitCode {
         Command::Nominal(args) => nominal::run(&args),
         Command::Robust(args) => robust::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Mpc(args) => mpc::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

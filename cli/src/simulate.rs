@@ -2,31 +2,15 @@
 //! loop with the nonlinear plant under w(t) ∈ W; writes per-run and summary
 //! statistics to `simulate_<controller>.json`.
 
+use crate::controllers::{ControllerKind, build};
 use crate::report::write;
 use crate::scenario_file::{load_scenario, unknown_model};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde_json::{Value, json};
 use std::path::PathBuf;
-use std::time::Instant;
 use vitrum::Model;
-use vitrum::closed_loop::{
-    ClosedLoop, Controller, Noise, NominalMpc, Run, Summary, TubeLaw, campaign,
-};
-use vitrum::ocp::{OcpSpec, solve_nominal};
+use vitrum::closed_loop::{ClosedLoop, Noise, Run, Summary, campaign};
 use vitrum::scenario::Scenario;
-use vitrum::sqp::SqpStatus;
-use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
-
-/// The controllers a campaign can run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ControllerKind {
-    /// Shrinking-horizon nominal time-optimal MPC: (7) re-solved from the
-    /// measured state at every piece, its plan applied open loop between.
-    Nominal,
-    /// The robust tube's feedback law µ = v_ref + K(x − q(t)), never
-    /// re-solved (the tube by the zero-order scheme, as `vitrum robust`).
-    Tube,
-}
 
 /// Arguments of `vitrum simulate`.
 #[derive(Args)]
@@ -75,47 +59,26 @@ fn simulate<M: Model + Sync>(
     let noises = Noise::family(&args.noise).expect("clap checked the name");
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
-    let name = match args.controller {
-        ControllerKind::Nominal => "nominal",
-        ControllerKind::Tube => "tube",
-    };
-    let setting = Setting {
-        model: &model,
-        spec: &spec,
-        disturbance: &settings.disturbance,
-        substeps: settings.substeps,
-        noises,
-        args,
-    };
-    let clock = Instant::now();
-    let (runs, plan_seconds, noise_period) = match args.controller {
-        ControllerKind::Nominal => {
-            eprintln!("vitrum simulate: the first nominal plan …");
-            let first = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {});
-            if first.status != SqpStatus::Solved {
-                return Err(format!("the first nominal plan failed: {}", first.message));
-            }
-            let plan_seconds = clock.elapsed().as_secs_f64();
-            let mpc = NominalMpc::new(&model, &spec, &settings.sqp, &first);
-            let period = first.time / (spec.pieces * spec.steps_per_piece) as f64;
-            let runs = setting.run(&mpc, period)?;
-            (runs, plan_seconds, period)
-        }
-        ControllerKind::Tube => {
-            eprintln!("vitrum simulate: the robust tube (zero-order scheme, about a minute) …");
-            let solved = solve_zero_order(&model, &spec, &settings, |_| {});
-            let tube = match (&solved.status, &solved.tube) {
-                (ZeroOrderStatus::Solved, Some(tube)) => tube,
-                _ => return Err(format!("the robust tube failed: {}", solved.message)),
-            };
-            let plan_seconds = clock.elapsed().as_secs_f64();
-            let law = TubeLaw::new(tube, &solved.law, spec.steps_per_piece)
-                .ok_or("the tube has a Q that is not positive definite")?;
-            let period = tube.t[1] - tube.t[0];
-            let runs = setting.run(&law, period)?;
-            (runs, plan_seconds, period)
-        }
-    };
+    let name = args.controller.name();
+    let built = build(args.controller, &model, &spec, &settings)?;
+    let plant = ClosedLoop::new(
+        &model,
+        &spec,
+        &settings.disturbance,
+        settings.substeps,
+        built.step,
+    )
+    .ok_or("Q_w is not positive definite or s₀ is not fully given")?;
+    let runs = with_progress(args.runs, |tick| {
+        campaign(
+            &plant,
+            &built.controller,
+            noises,
+            args.runs,
+            args.seed,
+            |_| tick(),
+        )
+    });
     let summary = Summary::of(&runs);
     println!(
         "{name}: {} runs, {} violated a path constraint ({} the strain), {} left the tube; max σ/τ = {:.4}; T median {:.6} s; re-solves median {:.1} ms, max {:.1} ms",
@@ -133,8 +96,8 @@ fn simulate<M: Model + Sync>(
         "scenario": scenario.source_path(),
         "noise": args.noise,
         "seed": args.seed,
-        "noise_period": noise_period,
-        "plan_seconds": plan_seconds,
+        "noise_period": built.step,
+        "plan_seconds": built.plan_seconds,
         "summary": summary_json(&summary, noises),
         "runs": runs.iter().enumerate().map(|(k, r)| run_json(k, r)).collect::<Vec<_>>(),
     });
@@ -143,39 +106,6 @@ fn simulate<M: Model + Sync>(
     write(&path, &(text + "\n"))?;
     println!("wrote {}", path.display());
     Ok(())
-}
-
-/// What every campaign of one invocation shares.
-struct Setting<'a, M: Model> {
-    model: &'a M,
-    spec: &'a OcpSpec,
-    disturbance: &'a [f64],
-    substeps: usize,
-    noises: &'a [Noise],
-    args: &'a SimulateArgs,
-}
-
-impl<M: Model + Sync> Setting<'_, M> {
-    /// The campaign of `controller`, noise switching every `noise_period`
-    /// seconds, with a progress bar.
-    fn run<C: Controller + Clone + Sync>(
-        &self,
-        controller: &C,
-        noise_period: f64,
-    ) -> Result<Vec<Run>, String> {
-        let plant = ClosedLoop::new(
-            self.model,
-            self.spec,
-            self.disturbance,
-            self.substeps,
-            noise_period,
-        )
-        .ok_or("Q_w is not positive definite or s₀ is not fully given")?;
-        let (runs, seed) = (self.args.runs, self.args.seed);
-        Ok(with_progress(runs, |tick| {
-            campaign(&plant, controller, self.noises, runs, seed, |_| tick())
-        }))
-    }
 }
 
 /// Runs `work` with a progress bar of `runs` ticks.

@@ -632,3 +632,93 @@ fn simulate_writes_every_run_and_their_summary() {
     let (ok, _, stderr) = vitrum(&["simulate", "--controller", "nominal", "--noise", "loud"]);
     assert!(!ok && stderr.contains("loud"), "{stderr}");
 }
+
+/// `vitrum mpc` driven line by line from this process, which simulates the
+/// noise-free plant with each answer held for 2 ms: malformed lines get
+/// errors and the controller goes on; the run ends `done` inside the
+/// terminal ellipsoid Q_T of the scenario's `[robust]` table.
+#[test]
+fn mpc_answers_each_line_and_brings_the_arm_to_its_target() {
+    use std::io::{BufRead, BufReader, Write};
+    use std::process::Stdio;
+    use vitrum::Model;
+    use vitrum::dopri5::Dopri5;
+    use vitrum_models::YoubotGlass;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vitrum"))
+        .args(["mpc", "--controller", "nominal"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let mut output = BufReader::new(child.stdout.take().unwrap());
+    let mut ask = |line: &str| -> Value {
+        writeln!(input, "{line}").unwrap();
+        let mut reply = String::new();
+        output.read_line(&mut reply).unwrap();
+        serde_json::from_str(&reply).unwrap()
+    };
+    for bad in [
+        "nonsense",
+        r#"{"t": 0, "s": [1, 2]}"#,
+        r#"{"t": 0, "s": [0, 0, 0.5, 0, 0, 0, 0, NaN, 0]}"#,
+        r#"{"s": []}"#,
+    ] {
+        let reply = ask(bad);
+        assert!(reply["error"].is_string(), "{bad}: {reply}");
+    }
+    let mut model = YoubotGlass::default();
+    let scenario = vitrum::scenario::Scenario::from_toml_str(
+        vitrum_models::YOUBOT_GLASS_SCENARIO,
+        "youbot_glass.toml",
+    )
+    .unwrap();
+    let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
+    let given = |x: &[Option<f64>]| -> Vec<f64> { x.iter().map(|x| x.unwrap()).collect() };
+    let (mut t, mut s) = (0.0, given(&spec.initial));
+    let (mut replans, mut answers) = (0, 0);
+    let dt = 2e-3;
+    loop {
+        let reply = ask(&serde_json::json!({ "t": t, "s": s }).to_string());
+        answers += 1;
+        assert!(reply.get("error").is_none(), "t = {t}: {reply}");
+        if reply["done"] == true {
+            break;
+        }
+        replans += usize::from(reply["replanned"] == true);
+        if reply["status"].is_string() {
+            eprintln!("t = {t:.3}: {} {}", reply["status"], reply["message"]);
+        }
+        let v: Vec<f64> = serde_json::from_value(reply["v"].clone()).unwrap();
+        s = Dopri5::default()
+            .integrate(
+                &model,
+                t,
+                &s,
+                t + dt,
+                |_| v.clone(),
+                |_| vec![0.0; YoubotGlass::NW],
+                |_, _| {},
+            )
+            .unwrap();
+        t += dt;
+        assert!(t < 2.0, "not done after 2 s: {reply}");
+    }
+    drop(input);
+    assert!(child.wait().unwrap().success());
+    // Q_T of the built-in scenario is diagonal.
+    let (target, n) = (given(&spec.target), YoubotGlass::NS);
+    let inside: f64 = (0..n)
+        .map(|i| (s[i] - target[i]).powi(2) / settings.terminal[i * n + i])
+        .sum();
+    eprintln!(
+        "{answers} answers, {replans} re-plans, done at t = {t} with (s − s_T)ᵀQ_T⁻¹(s − s_T) = {inside}"
+    );
+    assert!(inside <= 1.0, "ends outside Q_T: {inside}, s = {s:?}");
+    // Holding each answer 2 ms, the plant leaves the plan by what a
+    // disturbance would; the first re-plans are used (later ones may find
+    // the state beyond what the constraints allow, and keep the plan).
+    assert!(replans >= 2, "{replans} re-plans");
+    assert!((0.79..0.82).contains(&t), "arrival {t}");
+}

@@ -12,13 +12,15 @@
 //! The controllers: [`TubeLaw`] applies a solved tube's law and never
 //! re-plans; [`NominalMpc`] re-solves the nominal OCP (7) from the measured
 //! state at every interval, on the remaining intervals (a shrinking horizon).
-//! [`campaign`] runs one of them many times in parallel ([`Summary`]).
+//! [`campaign`] runs one of them many times in parallel ([`Summary`]);
+//! [`Stream`] answers measurements of a real control loop.
 
 mod campaign;
 mod law;
 mod noise;
 mod nominal_mpc;
 mod plant;
+mod stream;
 mod tube_law;
 
 pub use campaign::{Summary, campaign};
@@ -26,4 +28,5 @@ pub use law::{Controller, Decision, Law};
 pub use noise::{Disturbance, Noise};
 pub use nominal_mpc::NominalMpc;
 pub use plant::{ClosedLoop, Run, Violations};
+pub use stream::{Answer, Stream};
 pub use tube_law::TubeLaw;

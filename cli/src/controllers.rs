@@ -1,0 +1,108 @@
+//! The controllers the CLI runs in closed loop, built from a scenario:
+//! `--controller nominal|tube` of `vitrum simulate` and `vitrum mpc`.
+
+use clap::ValueEnum;
+use std::time::Instant;
+use vitrum::Model;
+use vitrum::closed_loop::{Controller, Decision, NominalMpc, TubeLaw};
+use vitrum::ocp::{OcpSpec, solve_nominal};
+use vitrum::sqp::SqpStatus;
+use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
+
+/// The controllers a closed loop can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ControllerKind {
+    /// Shrinking-horizon nominal time-optimal MPC: (7) re-solved from the
+    /// measured state at every piece, its plan applied open loop between.
+    Nominal,
+    /// The robust tube's feedback law µ = v_ref + K(x − q(t)), never
+    /// re-solved (the tube by the zero-order scheme, as `vitrum robust`).
+    Tube,
+}
+
+impl ControllerKind {
+    /// The name in file names and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Nominal => "nominal",
+            ControllerKind::Tube => "tube",
+        }
+    }
+}
+
+/// One of the controllers.
+pub enum AnyController<'m, M: Model> {
+    /// See [`ControllerKind::Nominal`].
+    Nominal(Box<NominalMpc<'m, M>>),
+    /// See [`ControllerKind::Tube`].
+    Tube(TubeLaw),
+}
+
+// Not derived: that would ask `M: Clone`, and the model is borrowed.
+impl<M: Model> Clone for AnyController<'_, M> {
+    fn clone(&self) -> Self {
+        match self {
+            AnyController::Nominal(c) => AnyController::Nominal(Box::new(c.as_ref().clone())),
+            AnyController::Tube(c) => AnyController::Tube(c.clone()),
+        }
+    }
+}
+
+impl<M: Model> Controller for AnyController<'_, M> {
+    fn decide(&mut self, t: f64, s: &[f64]) -> Decision {
+        match self {
+            AnyController::Nominal(c) => c.decide(t, s),
+            AnyController::Tube(c) => c.decide(t, s),
+        }
+    }
+}
+
+/// A controller with its first plan made.
+pub struct Built<'m, M: Model> {
+    /// The controller.
+    pub controller: AnyController<'m, M>,
+    /// Wall time of the first plan (s).
+    pub plan_seconds: f64,
+    /// The first plan's RK4 step (s): the unit of the noise's switching.
+    pub step: f64,
+}
+
+/// Solves the first plan of `kind` for the scenario's problem — the nominal
+/// OCP, or the zero-order tube — and builds its controller; says on stderr
+/// what it solves.
+pub fn build<'m, M: Model + Sync>(
+    kind: ControllerKind,
+    model: &'m M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+) -> Result<Built<'m, M>, String> {
+    let clock = Instant::now();
+    let (controller, step) = match kind {
+        ControllerKind::Nominal => {
+            eprintln!("the first nominal plan …");
+            let first = solve_nominal(model, spec.clone(), None, &settings.sqp, 1, |_| {});
+            if first.status != SqpStatus::Solved {
+                return Err(format!("the first nominal plan failed: {}", first.message));
+            }
+            let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
+            let mpc = NominalMpc::new(model, spec, &settings.sqp, &first);
+            (AnyController::Nominal(Box::new(mpc)), step)
+        }
+        ControllerKind::Tube => {
+            eprintln!("the robust tube (zero-order scheme, about a minute) …");
+            let solved = solve_zero_order(model, spec, settings, |_| {});
+            let tube = match (&solved.status, &solved.tube) {
+                (ZeroOrderStatus::Solved, Some(tube)) => tube,
+                _ => return Err(format!("the robust tube failed: {}", solved.message)),
+            };
+            let law = TubeLaw::new(tube, &solved.law, spec.steps_per_piece)
+                .ok_or("the tube has a Q that is not positive definite")?;
+            (AnyController::Tube(law), tube.t[1] - tube.t[0])
+        }
+    };
+    Ok(Built {
+        controller,
+        plan_seconds: clock.elapsed().as_secs_f64(),
+        step,
+    })
+}
