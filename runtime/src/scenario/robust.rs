@@ -9,7 +9,8 @@
 //! bounder = "optimised" # or "interval" (certified), "paper"
 //! ```
 
-use super::{Errors, Scenario, ScenarioError};
+use super::validate::Errors;
+use super::{Scenario, ScenarioError};
 use crate::Model;
 use crate::ocp::{Bound, OcpSpec};
 use crate::sqp::SqpSettings;
@@ -65,10 +66,16 @@ pub struct RobustTable {
     #[serde(default)]
     pub trace_weights: Option<Vec<f64>>,
     /// Bounds of λ.
-    #[serde(default = "default_rate_bound", deserialize_with = "super::bound")]
+    #[serde(
+        default = "default_rate_bound",
+        deserialize_with = "super::visitors::bound"
+    )]
     pub lambda: Bound,
     /// Bounds of κ.
-    #[serde(default = "default_rate_bound", deserialize_with = "super::bound")]
+    #[serde(
+        default = "default_rate_bound",
+        deserialize_with = "super::visitors::bound"
+    )]
     pub kappa: Bound,
     /// LQR state weights W (NS), also the terminal weights W_T.
     pub lqr_state: Vec<f64>,
