@@ -4,7 +4,7 @@
 //! `pi`); `theta[i]` and friends; `body.field`; `[a, b, c]`; unary `-`;
 //! `+ - * /` with the usual scalar/vector/matrix rules; calls of
 //! `rot_x rot_y rot_z diag dot cross transpose norm sin cos sqrt sqr powi`.
-//! `abs` is only allowed as a term of a constraint (see `lower_constraint`).
+//! `abs` is only allowed as a term of a constraint (see `lower/constraint.rs`).
 
 use super::lower::{Entry, Lowerer};
 use crate::graph::Id;
