@@ -5,6 +5,7 @@ mod bfgs;
 mod convexify;
 mod filter;
 mod layout;
+mod point;
 mod qp;
 mod restoration;
 mod solver;

@@ -15,8 +15,8 @@
 
 use super::SqpSettings;
 use super::layout::Layout;
+use super::point::Point;
 use super::qp::{Qp, QpStatus};
-use super::solver::Point;
 
 /// A restoration step and what its QP cost.
 pub(super) struct Restoration {
@@ -60,7 +60,6 @@ pub(super) fn restoration_step(
 mod tests {
     use super::*;
     use crate::nlp::{Element, Nlp};
-    use crate::sqp::solver::elastic_qp;
 
     /// `g(x) = x² + 1 = 0`: infeasible, and the violation x² + 1 is
     /// stationary at x = 0 only.
@@ -108,7 +107,7 @@ mod tests {
     fn step_at(x: f64) -> Option<Restoration> {
         let mut nlp = NoRoot;
         let lay = Layout::new(&nlp);
-        let mut qp = elastic_qp(&lay);
+        let mut qp = lay.qp(true);
         let point = Point::evaluate(&mut nlp, &[x], 1);
         restoration_step(&lay, &mut qp, &point, &SqpSettings::default()).expect("QP solved")
     }

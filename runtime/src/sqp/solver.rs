@@ -21,43 +21,12 @@ use super::bfgs::DampedBfgs;
 use super::convexify::Convexifier;
 use super::filter::{Filter, GAMMA_THETA, StepKind};
 use super::layout::Layout;
+use super::point::Point;
 use super::qp::{Qp, QpStatus};
-use super::restoration::restoration_step;
+use super::restoration::{Restoration, restoration_step};
 use super::{HessianStrategy, IterationLog, SqpResult, SqpSettings, SqpStatus};
 use crate::nlp::Nlp;
-
-/// Values of φ, ∇φ, (g, h) and their Jacobian at one point.
-#[derive(Clone)]
-pub(super) struct Point {
-    pub x: Vec<f64>,
-    pub phi: f64,
-    pub grad: Vec<f64>,
-    pub c: Vec<f64>,
-    pub jac: Vec<f64>,
-}
-
-impl Point {
-    pub(super) fn evaluate(nlp: &mut impl Nlp, x: &[f64], n_jac: usize) -> Point {
-        let mut grad = vec![0.0; x.len()];
-        let phi = nlp.objective(x, &mut grad);
-        let mut c = vec![0.0; nlp.n_eq() + nlp.n_ineq()];
-        let mut jac = vec![0.0; n_jac];
-        nlp.constraints(x, &mut c, Some(&mut jac));
-        Point {
-            x: x.to_vec(),
-            phi,
-            grad,
-            c,
-            jac,
-        }
-    }
-
-    fn is_finite(&self) -> bool {
-        self.phi.is_finite()
-            && self.c.iter().all(|v| v.is_finite())
-            && self.jac.iter().all(|v| v.is_finite())
-    }
-}
+use std::ops::ControlFlow::{self, Break, Continue};
 
 /// Solves `nlp` by SQP. `log` sees every iteration.
 pub fn solve(
@@ -65,338 +34,544 @@ pub fn solve(
     settings: &SqpSettings,
     mut log: impl FnMut(&IterationLog),
 ) -> SqpResult {
-    let lay = Layout::new(nlp);
-    let n = lay.n;
-    let mut plain = Qp::new(
-        n,
-        lay.n_rows_zero,
-        lay.n_rows - lay.n_rows_zero,
-        &lay.p_entries,
-        &lay.a_entries(false),
-    );
-    let mut elastic: Option<Qp> = None;
-    let mut blocks: Vec<DampedBfgs> = lay
-        .elements
-        .iter()
-        .map(|e| DampedBfgs::new(e.vars.len(), settings.initial_hessian))
-        .collect();
-
-    let mut x0 = vec![0.0; n];
-    nlp.initial_guess(&mut x0);
-    for i in 0..n {
-        x0[i] = x0[i].clamp(lay.lb[i], lay.ub[i]);
+    let mut sqp = Sqp::new(nlp, settings);
+    if !sqp.point.is_finite() {
+        let stop = Stop::numerical("the initial guess evaluates to NaN or ∞".into());
+        return sqp.finish(stop, 0);
     }
-    let mut point = Point::evaluate(nlp, &x0, lay.jac.len());
-    let mut filter = Filter::new(lay.violation(&point.c).0);
-    let mut convexifier = Convexifier::new(n, &lay.p_entries, lay.diagonal_entries());
-    let (mut row_term, mut h_values) = (Vec::new(), Vec::new());
-    let mut active = vec![false; lay.n_rows];
-    let mut next_active = active.clone();
-    let mut z = vec![0.0; lay.n_rows];
-    let (mut p_values, mut a_values, mut b) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut grads_old, mut grads_new) = (Vec::new(), Vec::new());
-    let mut trial_c = vec![0.0; point.c.len()];
-    let mut trial_grad = vec![0.0; n];
-    let mut kkt;
-    let mut exact_blocks: Vec<Vec<f64>> = vec![Vec::new(); lay.elements.len()];
-    let mut have_exact = settings.hessian == HessianStrategy::Exact;
-    // The result at `point` with multipliers z; its KKT residual is
-    // recomputed there, so that it belongs to the returned iterate.
-    let finish = |status, point: &Point, z: &[f64], iterations, message: String| {
+    for iteration in 0..settings.max_iterations {
+        if let Break(stop) = sqp.iteration(nlp, iteration, &mut log) {
+            return sqp.finish(stop, iteration);
+        }
+    }
+    let msg = format!("no convergence in {} iterations", settings.max_iterations);
+    let stop = Stop {
+        status: SqpStatus::MaxIterations,
+        message: msg,
+    };
+    sqp.finish(stop, settings.max_iterations)
+}
+
+/// How a solve ends, and why when not solved.
+struct Stop {
+    status: SqpStatus,
+    message: String,
+}
+
+impl Stop {
+    fn numerical(message: String) -> Stop {
+        Stop {
+            status: SqpStatus::NumericalError,
+            message,
+        }
+    }
+}
+
+/// The QP step of one iteration.
+struct Step {
+    d: Vec<f64>,
+    /// Whether it comes from the elastic QP.
+    elastic: bool,
+    /// ρ and δ of the convexified Hessian (0: the blocks were made positive
+    /// definite one by one).
+    rho: f64,
+    delta: f64,
+    qp_iterations: u32,
+}
+
+/// The QPs of a solve: the plain one, and the elastic one built when first
+/// needed.
+struct Qps {
+    plain: Qp,
+    elastic: Option<Qp>,
+}
+
+impl Qps {
+    fn get(&mut self, lay: &Layout, elastic: bool) -> &mut Qp {
+        if elastic {
+            self.elastic.get_or_insert_with(|| lay.qp(true))
+        } else {
+            &mut self.plain
+        }
+    }
+}
+
+/// The state of a solve between iterations, and the QP data of the
+/// current one.
+struct Sqp<'s> {
+    settings: &'s SqpSettings,
+    lay: Layout,
+    qps: Qps,
+    /// The iterate, its multipliers z (one per QP row) and the rows
+    /// expected active in its QP.
+    point: Point,
+    z: Vec<f64>,
+    active: Vec<bool>,
+    next_active: Vec<bool>,
+    filter: Filter,
+    convexifier: Convexifier,
+    /// The damped-BFGS element blocks, and the exact ones while the problem
+    /// provides them.
+    bfgs: Vec<DampedBfgs>,
+    exact_blocks: Vec<Vec<f64>>,
+    have_exact: bool,
+    /// This iteration's QP: P, q, A (entry values) and b.
+    p_values: Vec<f64>,
+    q: Vec<f64>,
+    a_values: Vec<f64>,
+    b: Vec<f64>,
+    /// The last trial point of the line search and its constraint values.
+    trial: Vec<f64>,
+    trial_c: Vec<f64>,
+    trial_grad: Vec<f64>,
+    h_values: Vec<f64>,
+    row_term: Vec<f64>,
+    grads_old: Vec<Vec<f64>>,
+    grads_new: Vec<Vec<f64>>,
+}
+
+impl<'s> Sqp<'s> {
+    /// The state at the initial guess (clamped into the bounds).
+    fn new(nlp: &mut impl Nlp, settings: &'s SqpSettings) -> Self {
+        let lay = Layout::new(nlp);
+        let n = lay.n;
+        let mut x0 = vec![0.0; n];
+        nlp.initial_guess(&mut x0);
+        for i in 0..n {
+            x0[i] = x0[i].clamp(lay.lb[i], lay.ub[i]);
+        }
+        let point = Point::evaluate(nlp, &x0, lay.jac.len());
+        Sqp {
+            settings,
+            qps: Qps {
+                plain: lay.qp(false),
+                elastic: None,
+            },
+            z: vec![0.0; lay.n_rows],
+            active: vec![false; lay.n_rows],
+            next_active: vec![false; lay.n_rows],
+            filter: Filter::new(lay.violation(&point.c).0),
+            convexifier: Convexifier::new(n, &lay.p_entries, lay.diagonal_entries()),
+            bfgs: lay
+                .elements
+                .iter()
+                .map(|e| DampedBfgs::new(e.vars.len(), settings.initial_hessian))
+                .collect(),
+            exact_blocks: vec![Vec::new(); lay.elements.len()],
+            have_exact: settings.hessian == HessianStrategy::Exact,
+            p_values: Vec::new(),
+            q: Vec::new(),
+            a_values: Vec::new(),
+            b: Vec::new(),
+            trial: point.x.clone(),
+            trial_c: vec![0.0; point.c.len()],
+            trial_grad: vec![0.0; n],
+            h_values: Vec::new(),
+            row_term: Vec::new(),
+            grads_old: Vec::new(),
+            grads_new: Vec::new(),
+            point,
+            lay,
+        }
+    }
+
+    /// The result at the iterate with multipliers z; its KKT residual is
+    /// recomputed there, so that it belongs to the returned iterate.
+    fn finish(&self, stop: Stop, iterations: usize) -> SqpResult {
+        let (lay, point) = (&self.lay, &self.point);
         let (_, violation) = lay.violation(&point.c);
         let kkt = lay
-            .kkt_residual(&point.x, &point.grad, &point.c, &point.jac, z)
+            .kkt_residual(&point.x, &point.grad, &point.c, &point.jac, &self.z)
             .max(violation);
         SqpResult {
-            status,
+            status: stop.status,
             x: point.x.clone(),
             objective: point.phi,
-            multipliers: (0..lay.n_eq + lay.n_ineq)
-                .map(|r| z[lay.qp_row(r)])
-                .collect(),
+            multipliers: lay.constraint_multipliers(&self.z),
             iterations,
             kkt_residual: kkt,
             constraint_violation: violation,
-            message,
+            message: stop.message,
         }
-    };
-    if !point.is_finite() {
-        return finish(
-            SqpStatus::NumericalError,
-            &point,
-            &z,
-            0,
-            "the initial guess evaluates to NaN or ∞".into(),
-        );
     }
 
-    for iteration in 0..settings.max_iterations {
-        // QP at the current point: exact element Hessians (made positive
-        // definite) once multipliers exist, else the BFGS blocks.
-        let zc: Vec<f64> = (0..lay.n_eq + lay.n_ineq)
-            .map(|r| z[lay.qp_row(r)])
-            .collect();
-        if have_exact && iteration > 0 {
-            have_exact = nlp.lagrangian_hessians(&point.x, &zc, &mut exact_blocks);
-        }
-        let exact = have_exact && iteration > 0;
-        // Near feasibility the exact Hessian is convexified on the active
-        // rows' null space (with δI if it has negative curvature there),
-        // which keeps the Newton step; far from it, or if that fails, each
-        // element block is mirrored.
-        let (mut rho, mut delta) = (0.0, 0.0);
-        if exact && lay.violation(&point.c).1 <= settings.local_violation {
-            lay.assemble(|e| &exact_blocks[e], settings.regularization, &mut h_values);
-            lay.active_row_term(&point.jac, &active, &mut row_term);
-            if let Some(c) = convexifier.convexify(&h_values, &row_term, &mut p_values) {
-                (rho, delta) = (c.rho, c.delta);
-            }
-        }
-        // P from positive definite blocks: the exact ones mirrored, or BFGS.
-        let positive_blocks = |exact_blocks: &mut Vec<Vec<f64>>, p_values: &mut Vec<f64>| {
-            if exact {
-                for (e, el) in lay.elements.iter().enumerate() {
-                    mirror(&mut exact_blocks[e], el.vars.len(), settings.min_curvature);
-                }
-                lay.assemble(|e| &exact_blocks[e], settings.regularization, p_values);
-            } else {
-                lay.assemble(|e| blocks[e].matrix(), settings.regularization, p_values);
-            }
+    /// One iteration: the QP step, the test for convergence, the filter line
+    /// search (or feasibility restoration), then the move.
+    fn iteration(
+        &mut self,
+        nlp: &mut impl Nlp,
+        iteration: usize,
+        log: &mut impl FnMut(&IterationLog),
+    ) -> ControlFlow<Stop> {
+        let settings = self.settings;
+        let step = self.qp_step(nlp, iteration)?;
+
+        // KKT residual at the current point with the QP's multipliers.
+        let (lay, point) = (&self.lay, &self.point);
+        let optimality = lay.kkt_residual(&point.x, &point.grad, &point.c, &point.jac, &self.z);
+        let (l1, linf) = lay.violation(&point.c);
+        let kkt = optimality.max(linf);
+        let mut entry = IterationLog {
+            iteration,
+            objective: point.phi,
+            kkt_residual: kkt,
+            constraint_violation: linf,
+            step: max_norm(&step.d),
+            alpha: 0.0,
+            qp_iterations: step.qp_iterations,
+            delta: step.delta,
+            restoration: false,
         };
-        if rho == 0.0 {
-            positive_blocks(&mut exact_blocks, &mut p_values);
+        if optimality <= settings.tolerance && linf <= settings.feasibility_tolerance {
+            log(&entry);
+            return Break(Stop {
+                status: SqpStatus::Solved,
+                message: String::new(),
+            });
         }
-        lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
-        let mut q = vec![0.0; n];
-        lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
-        let mut status = plain.solve(&p_values, &q, &a_values, &b);
+
+        let mut alpha = self.line_search(nlp, &step, l1, linf);
+        if alpha.is_none() && linf > settings.feasibility_tolerance {
+            let (restored, restoration) = self.restore(nlp, iteration, l1, linf)?;
+            alpha = Some(restored);
+            entry.step = max_norm(&restoration.d);
+            entry.qp_iterations = restoration.qp_iterations;
+            entry.restoration = true;
+        }
+        let Some(alpha) = alpha else {
+            return Break(Stop::numerical(format!(
+                "the filter line search found no acceptable step at iteration {iteration} (KKT residual {kkt:.3e})"
+            )));
+        };
+        log(&IterationLog { alpha, ..entry });
+        self.advance(nlp, iteration)
+    }
+
+    /// The QP at the current point: its step, and its multipliers in z
+    /// (those of the QP without the active-row term) with the rows expected
+    /// active in the next QP.
+    fn qp_step(&mut self, nlp: &mut impl Nlp, iteration: usize) -> ControlFlow<Stop, Step> {
+        let exact = self.exact_hessians(nlp, iteration);
+        let (mut rho, mut delta) = self.convexify(exact);
+        if rho == 0.0 {
+            self.positive_hessian(exact);
+        }
+        let (lay, point) = (&self.lay, &self.point);
+        lay.a_and_b(
+            &point.x,
+            &point.c,
+            &point.jac,
+            false,
+            &mut self.a_values,
+            &mut self.b,
+        );
+        self.q.clear();
+        self.q.resize(lay.n, 0.0);
+        lay.shifted_gradient(
+            &point.grad,
+            &point.jac,
+            &self.b,
+            &self.active,
+            rho,
+            &mut self.q,
+        );
+        let mut status = self
+            .qps
+            .plain
+            .solve(&self.p_values, &self.q, &self.a_values, &self.b);
         if rho > 0.0 && status != QpStatus::Solved {
             // The active-row term can leave the QP too ill-conditioned for
             // Clarabel: retry with the mirrored blocks.
             (rho, delta) = (0.0, 0.0);
-            positive_blocks(&mut exact_blocks, &mut p_values);
-            q.copy_from_slice(&point.grad);
-            status = plain.solve(&p_values, &q, &a_values, &b);
+            self.positive_hessian(exact);
+            self.q.copy_from_slice(&self.point.grad);
+            status = self
+                .qps
+                .plain
+                .solve(&self.p_values, &self.q, &self.a_values, &self.b);
         }
         // Elastic mode when the linearisation is inconsistent, or so nearly
         // so that the multipliers explode (SNOPT's rule) or Clarabel cannot
         // finish: the elastic QP is always feasible, and its multipliers are
         // bounded by its penalty ν, and so is the next exact Hessian.
-        let elastic_step = match status {
-            QpStatus::Solved => lay.max_constraint_multiplier(&plain.z) > settings.max_multiplier,
+        let elastic = match status {
+            QpStatus::Solved => {
+                self.lay.max_constraint_multiplier(&self.qps.plain.z) > self.settings.max_multiplier
+            }
             QpStatus::Infeasible | QpStatus::Failed(_) => true,
             QpStatus::Unbounded => false,
         };
-        let qp: &mut Qp = if !elastic_step {
-            &mut plain
-        } else {
-            // Elastic mode: min … + ν Σ(p + m + t) s.t. g + J d = p − m,
-            // h + J d ≤ t.
+        if elastic {
             // Without the active-row term: its ρ ≫ ν would turn the exact ℓ₁
             // penalty into a quadratic one and unbound the multipliers.
             if rho > 0.0 {
                 (rho, delta) = (0.0, 0.0);
-                positive_blocks(&mut exact_blocks, &mut p_values);
+                self.positive_hessian(exact);
             }
-            let n_el = lay.n_elastic();
-            let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
-            p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
-            lay.a_and_b(&point.x, &point.c, &point.jac, true, &mut a_values, &mut b);
-            lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
-            q.extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
-            status = qp_el.solve(&p_values, &q, &a_values, &b);
-            qp_el
-        };
+            status = self.elastic_qp(rho);
+        }
         if status != QpStatus::Solved {
             let msg = format!("the QP solver failed at iteration {iteration} ({status:?})");
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
+            return Break(Stop::numerical(msg));
         }
-        let d = qp.x[..n].to_vec();
-        z.copy_from_slice(&qp.z[..lay.n_rows]);
-        lay.unshift_multipliers(&point.jac, &d, &b, &active, rho, &mut z);
-        lay.update_active(&z, &qp.s[..lay.n_rows], &mut next_active);
-        let qp_iterations = qp.iterations;
-
-        // KKT residual at the current point with the QP's multipliers.
-        let optimality = lay.kkt_residual(&point.x, &point.grad, &point.c, &point.jac, &z);
-        let (l1, linf) = lay.violation(&point.c);
-        kkt = optimality.max(linf);
-        let step_norm = d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let entry = IterationLog {
-            iteration,
-            objective: point.phi,
-            kkt_residual: kkt,
-            constraint_violation: linf,
-            step: step_norm,
-            alpha: 0.0,
-            qp_iterations,
+        let (lay, point) = (&self.lay, &self.point);
+        let qp = self.qps.get(lay, elastic);
+        let d = qp.x[..lay.n].to_vec();
+        self.z.copy_from_slice(&qp.z[..lay.n_rows]);
+        lay.unshift_multipliers(&point.jac, &d, &self.b, &self.active, rho, &mut self.z);
+        lay.update_active(&self.z, &qp.s[..lay.n_rows], &mut self.next_active);
+        Continue(Step {
+            d,
+            elastic,
+            rho,
             delta,
-            restoration: false,
-        };
-        if optimality <= settings.tolerance && linf <= settings.feasibility_tolerance {
-            log(&entry);
-            return finish(SqpStatus::Solved, &point, &z, iteration, String::new());
-        }
+            qp_iterations: qp.iterations,
+        })
+    }
 
-        // In elastic mode the QP trades the linearised violation against φ:
-        // if it predicts no reduction, either ν is too small against ∇φ or x
-        // is a stationary point of the violation; restoration tells which.
-        let stalled = elastic_step
+    /// Whether this iteration's QP has the exact element Hessians (then in
+    /// `exact_blocks`): once multipliers exist, while the problem has them;
+    /// else the BFGS blocks.
+    fn exact_hessians(&mut self, nlp: &mut impl Nlp, iteration: usize) -> bool {
+        if self.have_exact && iteration > 0 {
+            let z = self.lay.constraint_multipliers(&self.z);
+            self.have_exact = nlp.lagrangian_hessians(&self.point.x, &z, &mut self.exact_blocks);
+        }
+        self.have_exact && iteration > 0
+    }
+
+    /// Near feasibility, P (in `p_values`) is the exact Hessian convexified
+    /// on the active rows' null space (with δI if it has negative curvature
+    /// there), which keeps the Newton step: its `(ρ, δ)`. `(0, 0)` far from
+    /// feasibility, or if that fails: the blocks are then to be made
+    /// positive definite one by one ([`Sqp::positive_hessian`]).
+    fn convexify(&mut self, exact: bool) -> (f64, f64) {
+        let (lay, point) = (&self.lay, &self.point);
+        if exact && lay.violation(&point.c).1 <= self.settings.local_violation {
+            let regularization = self.settings.regularization;
+            lay.assemble(
+                |e| &self.exact_blocks[e],
+                regularization,
+                &mut self.h_values,
+            );
+            lay.active_row_term(&point.jac, &self.active, &mut self.row_term);
+            let convexified =
+                self.convexifier
+                    .convexify(&self.h_values, &self.row_term, &mut self.p_values);
+            if let Some(c) = convexified {
+                return (c.rho, c.delta);
+            }
+        }
+        (0.0, 0.0)
+    }
+
+    /// P (in `p_values`) from positive definite blocks: the exact ones
+    /// mirrored, or the BFGS ones.
+    fn positive_hessian(&mut self, exact: bool) {
+        let (lay, settings) = (&self.lay, self.settings);
+        if exact {
+            for (e, el) in lay.elements.iter().enumerate() {
+                mirror(
+                    &mut self.exact_blocks[e],
+                    el.vars.len(),
+                    settings.min_curvature,
+                );
+            }
+            lay.assemble(
+                |e| &self.exact_blocks[e],
+                settings.regularization,
+                &mut self.p_values,
+            );
+        } else {
+            lay.assemble(
+                |e| self.bfgs[e].matrix(),
+                settings.regularization,
+                &mut self.p_values,
+            );
+        }
+    }
+
+    /// Solves the elastic QP `min … + ν Σ(p + m + t)` s.t. `g + J d = p − m`,
+    /// `h + J d ≤ t`, extending this iteration's QP data by the elastic
+    /// variables.
+    fn elastic_qp(&mut self, rho: f64) -> QpStatus {
+        let (lay, point, settings) = (&self.lay, &self.point, self.settings);
+        let n_el = lay.n_elastic();
+        let qp = self.qps.get(lay, true);
+        let p_values = &mut self.p_values;
+        p_values.extend(std::iter::repeat_n(settings.regularization, n_el));
+        let (a_values, b) = (&mut self.a_values, &mut self.b);
+        lay.a_and_b(&point.x, &point.c, &point.jac, true, a_values, b);
+        lay.shifted_gradient(&point.grad, &point.jac, b, &self.active, rho, &mut self.q);
+        self.q
+            .extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
+        qp.solve(p_values, &self.q, a_values, b)
+    }
+
+    /// The filter line search: backtracking from the full step (after one
+    /// second-order correction of it) until the filter accepts a trial point.
+    /// The accepted α, with the point in `trial`; `None` if it accepts none,
+    /// or if the elastic QP predicts no reduction of the violation (either ν
+    /// is too small against ∇φ or x is a stationary point of the violation:
+    /// restoration tells which).
+    fn line_search(&mut self, nlp: &mut impl Nlp, step: &Step, l1: f64, linf: f64) -> Option<f64> {
+        let settings = self.settings;
+        let (lay, point) = (&self.lay, &self.point);
+        let stalled = step.elastic
             && linf > settings.feasibility_tolerance
-            && !Layout::reduces_violation(l1, lay.linearised_violation(&point.c, &point.jac, &d));
-        // Backtracking from the full step (after one second-order correction
-        // of it) until the filter accepts a trial point.
+            && !Layout::reduces_violation(
+                l1,
+                lay.linearised_violation(&point.c, &point.jac, &step.d),
+            );
+        if stalled {
+            return None;
+        }
         let here = (point.phi, l1);
-        let slope = dot(&point.grad, &d);
-        let mut evaluate = |step: &[f64], alpha: f64, trial: &mut Vec<f64>, c: &mut Vec<f64>| {
-            for i in 0..n {
-                trial[i] = (point.x[i] + alpha * step[i]).clamp(lay.lb[i], lay.ub[i]);
-            }
-            let phi = nlp.objective(trial, &mut trial_grad);
-            nlp.constraints(trial, c, None);
-            (phi, lay.violation(c).0)
-        };
-        let mut trial = point.x.clone();
+        let slope = dot(&point.grad, &step.d);
+        let full = self.try_step(nlp, &step.d, 1.0);
+        let mut verdict = self.filter.accepts(here, slope, 1.0, full);
+        if verdict.is_none() && full.1 >= l1 {
+            verdict = self.second_order_correction(nlp, step, here, slope);
+        }
         let mut alpha = 1.0;
-        let mut second_order = false;
-        let mut verdict = None;
-        if !stalled {
-            let full = evaluate(&d, 1.0, &mut trial, &mut trial_c);
-            verdict = filter.accepts(here, slope, 1.0, full);
-            second_order = full.1 >= l1;
-        }
-        if verdict.is_none() && second_order {
-            // Second-order correction against the Maratos effect (the full
-            // step raised the violation): re-solve the QP with the
-            // linearisation shifted to hit c(x + d).
-            for (idx, &(r, col)) in lay.jac.iter().enumerate() {
-                trial_c[r] -= point.jac[idx] * d[col];
-            }
-            for (r, &cv) in trial_c.iter().enumerate() {
-                b[lay.qp_row(r)] = -cv;
-            }
-            lay.shifted_gradient(&point.grad, &point.jac, &b, &active, rho, &mut q);
-            if qp.solve(&p_values, &q, &a_values, &b) == QpStatus::Solved {
-                let corrected = qp.x[..n].to_vec();
-                let values = evaluate(&corrected, 1.0, &mut trial, &mut trial_c);
-                verdict = filter.accepts(here, slope, 1.0, values);
-            }
-        }
-        while verdict.is_none() && !stalled {
+        while verdict.is_none() {
             alpha *= 0.5;
             if alpha < settings.min_step {
                 break;
             }
-            let values = evaluate(&d, alpha, &mut trial, &mut trial_c);
-            verdict = filter.accepts(here, slope, alpha, values);
+            let values = self.try_step(nlp, &step.d, alpha);
+            verdict = self.filter.accepts(here, slope, alpha, values);
         }
-        let mut accepted = verdict.is_some();
         if verdict == Some(StepKind::Feasibility) {
-            filter.augment(here);
+            self.filter.augment(here);
         }
-        let mut entry = entry;
-        if !accepted && linf > settings.feasibility_tolerance {
-            // Feasibility restoration: a step that only reduces the
-            // violation, to a point the filter (now holding this iterate)
-            // admits.
-            let qp_el = elastic.get_or_insert_with(|| elastic_qp(&lay));
-            let step = match restoration_step(&lay, qp_el, &point, settings) {
-                Ok(step) => step,
-                Err(status) => {
-                    let msg = format!(
-                        "the QP solver failed in feasibility restoration at iteration {iteration} ({status:?})"
-                    );
-                    return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
-                }
-            };
-            let Some(step) = step else {
-                // Just above the tolerance the QP's own accuracy decides.
-                let (status, what) = if linf > 1e3 * settings.feasibility_tolerance {
-                    (SqpStatus::Infeasible, "the problem is locally infeasible")
-                } else {
-                    (
-                        SqpStatus::NumericalError,
-                        "it stalls just above the feasibility tolerance",
-                    )
-                };
-                let msg = format!(
-                    "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): {what}"
-                );
-                return finish(status, &point, &z, iteration, msg);
-            };
-            filter.augment(here);
-            alpha = 1.0;
-            while alpha >= settings.min_step {
-                let (phi, theta) = evaluate(&step.d, alpha, &mut trial, &mut trial_c);
-                if theta <= (1.0 - GAMMA_THETA) * l1 && filter.admits((phi, theta)) {
-                    accepted = true;
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if !accepted {
-                let msg = format!(
-                    "feasibility restoration found no step that reduces the violation {linf:.3e} \
-                     (iteration {iteration})"
-                );
-                return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
-            }
-            entry.step = step.d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            entry.qp_iterations = step.qp_iterations;
-            entry.restoration = true;
-        }
-        if !accepted {
-            let msg = format!(
-                "the filter line search found no acceptable step at iteration {iteration} (KKT residual {kkt:.3e})"
-            );
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
-        }
-        log(&IterationLog { alpha, ..entry });
+        verdict.map(|_| alpha)
+    }
 
-        // Move, then (quasi-Newton) update each element's block with the new multipliers.
-        let next = Point::evaluate(nlp, &trial, lay.jac.len());
+    /// Second-order correction against the Maratos effect (the full step
+    /// raised the violation): the QP re-solved with the linearisation
+    /// shifted to hit `c(x + d)` (in `trial_c`), and the filter's verdict on
+    /// its full step.
+    fn second_order_correction(
+        &mut self,
+        nlp: &mut impl Nlp,
+        step: &Step,
+        here: (f64, f64),
+        slope: f64,
+    ) -> Option<StepKind> {
+        let (lay, point) = (&self.lay, &self.point);
+        for (idx, &(r, col)) in lay.jac.iter().enumerate() {
+            self.trial_c[r] -= point.jac[idx] * step.d[col];
+        }
+        for (r, &cv) in self.trial_c.iter().enumerate() {
+            self.b[lay.qp_row(r)] = -cv;
+        }
+        lay.shifted_gradient(
+            &point.grad,
+            &point.jac,
+            &self.b,
+            &self.active,
+            step.rho,
+            &mut self.q,
+        );
+        let qp = self.qps.get(lay, step.elastic);
+        if qp.solve(&self.p_values, &self.q, &self.a_values, &self.b) != QpStatus::Solved {
+            return None;
+        }
+        let corrected = qp.x[..lay.n].to_vec();
+        let values = self.try_step(nlp, &corrected, 1.0);
+        self.filter.accepts(here, slope, 1.0, values)
+    }
+
+    /// Feasibility restoration: a step that only reduces the violation, to
+    /// a point the filter (now holding this iterate) admits; its α, with the
+    /// point in `trial`.
+    fn restore(
+        &mut self,
+        nlp: &mut impl Nlp,
+        iteration: usize,
+        l1: f64,
+        linf: f64,
+    ) -> ControlFlow<Stop, (f64, Restoration)> {
+        let settings = self.settings;
+        let qp = self.qps.get(&self.lay, true);
+        let step = match restoration_step(&self.lay, qp, &self.point, settings) {
+            Ok(step) => step,
+            Err(status) => {
+                return Break(Stop::numerical(format!(
+                    "the QP solver failed in feasibility restoration at iteration {iteration} ({status:?})"
+                )));
+            }
+        };
+        let Some(step) = step else {
+            // Just above the tolerance the QP's own accuracy decides.
+            let (status, what) = if linf > 1e3 * settings.feasibility_tolerance {
+                (SqpStatus::Infeasible, "the problem is locally infeasible")
+            } else {
+                (
+                    SqpStatus::NumericalError,
+                    "it stalls just above the feasibility tolerance",
+                )
+            };
+            let message = format!(
+                "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): {what}"
+            );
+            return Break(Stop { status, message });
+        };
+        self.filter.augment((self.point.phi, l1));
+        let mut alpha = 1.0;
+        while alpha >= settings.min_step {
+            let (phi, theta) = self.try_step(nlp, &step.d, alpha);
+            if theta <= (1.0 - GAMMA_THETA) * l1 && self.filter.admits((phi, theta)) {
+                return Continue((alpha, step));
+            }
+            alpha *= 0.5;
+        }
+        Break(Stop::numerical(format!(
+            "feasibility restoration found no step that reduces the violation {linf:.3e} \
+             (iteration {iteration})"
+        )))
+    }
+
+    /// φ and the ℓ₁ violation at the trial point `x + α step` (clamped into
+    /// the bounds), which is left in `trial` with its constraints in `trial_c`.
+    fn try_step(&mut self, nlp: &mut impl Nlp, step: &[f64], alpha: f64) -> (f64, f64) {
+        let (lay, x) = (&self.lay, &self.point.x);
+        for i in 0..lay.n {
+            self.trial[i] = (x[i] + alpha * step[i]).clamp(lay.lb[i], lay.ub[i]);
+        }
+        let phi = nlp.objective(&self.trial, &mut self.trial_grad);
+        nlp.constraints(&self.trial, &mut self.trial_c, None);
+        (phi, lay.violation(&self.trial_c).0)
+    }
+
+    /// Moves to the accepted trial point, then (quasi-Newton) updates each
+    /// element's block with the new multipliers.
+    fn advance(&mut self, nlp: &mut impl Nlp, iteration: usize) -> ControlFlow<Stop> {
+        let lay = &self.lay;
+        let next = Point::evaluate(nlp, &self.trial, lay.jac.len());
         if !next.is_finite() {
             let msg = format!("the model evaluates to NaN or ∞ at iteration {iteration}");
-            return finish(SqpStatus::NumericalError, &point, &z, iteration, msg);
+            return Break(Stop::numerical(msg));
         }
-        if !have_exact {
-            lay.element_gradients(&point.grad, &point.jac, &z, &mut grads_old);
-            lay.element_gradients(&next.grad, &next.jac, &z, &mut grads_new);
+        if !self.have_exact {
+            let (point, z) = (&self.point, &self.z);
+            lay.element_gradients(&point.grad, &point.jac, z, &mut self.grads_old);
+            lay.element_gradients(&next.grad, &next.jac, z, &mut self.grads_new);
             for (e, el) in lay.elements.iter().enumerate() {
                 let s: Vec<f64> = el.vars.iter().map(|&v| next.x[v] - point.x[v]).collect();
-                let y: Vec<f64> = grads_new[e]
+                let y: Vec<f64> = self.grads_new[e]
                     .iter()
-                    .zip(&grads_old[e])
+                    .zip(&self.grads_old[e])
                     .map(|(a, b)| a - b)
                     .collect();
-                blocks[e].update(&s, &y);
+                self.bfgs[e].update(&s, &y);
             }
         }
-        point = next;
-        std::mem::swap(&mut active, &mut next_active);
+        self.point = next;
+        std::mem::swap(&mut self.active, &mut self.next_active);
+        Continue(())
     }
-    let msg = format!("no convergence in {} iterations", settings.max_iterations);
-    finish(
-        SqpStatus::MaxIterations,
-        &point,
-        &z,
-        settings.max_iterations,
-        msg,
-    )
-}
-
-/// The elastic QP: the variables d, then `(p, m, t) ≥ 0` (see [`Layout::a_entries`]).
-pub(super) fn elastic_qp(lay: &Layout) -> Qp {
-    let (n, n_el) = (lay.n, lay.n_elastic());
-    let mut p_entries = lay.p_entries.clone();
-    p_entries.extend((n..n + n_el).map(|i| (i, i)));
-    Qp::new(
-        n + n_el,
-        lay.n_rows_zero,
-        lay.n_rows - lay.n_rows_zero + n_el,
-        &p_entries,
-        &lay.a_entries(true),
-    )
 }
 
 /// Makes a symmetric block positive definite by mirroring its eigenvalues:
@@ -419,4 +594,9 @@ fn mirror(block: &mut [f64], n: usize, eps: f64) {
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `‖v‖∞`.
+fn max_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
 }

@@ -11,6 +11,7 @@
 mod active_rows;
 mod measures;
 
+use super::qp::Qp;
 use crate::nlp::{Element, Nlp};
 
 /// Where a variable's bound rows sit in the QP.
@@ -242,12 +243,35 @@ impl Layout {
         a
     }
 
+    /// The QP of this layout: the variables d, then in elastic mode
+    /// `(p, m, t) ≥ 0` with a diagonal P block (see [`Layout::a_entries`]).
+    pub fn qp(&self, elastic: bool) -> Qp {
+        let (n, n_el) = (self.n, if elastic { self.n_elastic() } else { 0 });
+        let mut p_entries = self.p_entries.clone();
+        p_entries.extend((n..n + n_el).map(|i| (i, i)));
+        Qp::new(
+            n + n_el,
+            self.n_rows_zero,
+            self.n_rows - self.n_rows_zero + n_el,
+            &p_entries,
+            &self.a_entries(elastic),
+        )
+    }
+
+    /// The QP row of constraint `constraint` (in `(g, h)` order).
     pub fn qp_row(&self, constraint: usize) -> usize {
         if constraint < self.n_eq {
             constraint
         } else {
             self.ineq_row + constraint - self.n_eq
         }
+    }
+
+    /// The multipliers of `(g, h)` among the QP multipliers z.
+    pub fn constraint_multipliers(&self, z: &[f64]) -> Vec<f64> {
+        (0..self.n_eq + self.n_ineq)
+            .map(|r| z[self.qp_row(r)])
+            .collect()
     }
 
     /// A values and b for the QP at x with constraint values c and Jacobian j
