@@ -83,10 +83,10 @@ fn read_guess<M: Model>(path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
 
 /// Runs `vitrum nominal`.
 pub fn run(args: &NominalArgs) -> Result<(), String> {
-    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
+    let scenario = load_scenario(args.scenario.as_deref())?;
     match scenario.model.as_str() {
         "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, &text, other)),
+        other => Err(unknown_model(&scenario, other)),
     }
 }
 

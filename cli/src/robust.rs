@@ -55,10 +55,10 @@ pub struct RobustArgs {
 
 /// Runs `vitrum robust`.
 pub fn run(args: &RobustArgs) -> Result<(), String> {
-    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
+    let scenario = load_scenario(args.scenario.as_deref())?;
     match scenario.model.as_str() {
         "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, &text, other)),
+        other => Err(unknown_model(&scenario, other)),
     }
 }
 

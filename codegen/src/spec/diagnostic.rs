@@ -1,7 +1,7 @@
 //! Spec errors: collected, then rendered with file, line, column and a caret.
 
 use proc_macro2::Span;
-use std::fmt::Write as _;
+use vitrum_diagnostic::{Snippet, render};
 
 /// One error at a place in the spec.
 #[derive(Clone, Debug)]
@@ -22,30 +22,13 @@ impl Diagnostic {
     /// `source`.
     pub fn render(&self, source: &str, path: &str) -> String {
         let (start, end) = (self.span.start(), self.span.end());
-        let text = source.lines().nth(start.line.wrapping_sub(1)).unwrap_or("");
-        let width = if end.line == start.line && end.column > start.column {
-            end.column - start.column
+        let width = if end.line == start.line {
+            end.column.saturating_sub(start.column)
         } else {
             1
         };
-        let gutter = start.line.to_string().len();
-        let indent: String = text
-            .chars()
-            .take(start.column)
-            .map(|c| if c == '\t' { '\t' } else { ' ' })
-            .collect();
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "{path}:{}:{}: error: {}",
-            start.line,
-            start.column + 1,
-            self.message
-        );
-        let _ = writeln!(out, "{:gutter$} |", "");
-        let _ = writeln!(out, "{} | {text}", start.line);
-        let _ = writeln!(out, "{:gutter$} | {indent}{}", "", "^".repeat(width));
-        out
+        let place = Snippet::at(source, start.line, start.column + 1, width);
+        format!("{}\n", render(path, &self.message, Some(&place)))
     }
 }
 

@@ -5,6 +5,7 @@ use super::Origin;
 use std::fmt;
 use std::ops::Range;
 use std::path::PathBuf;
+use vitrum_diagnostic::{Snippet, render};
 
 /// A scenario that cannot be read, parsed or applied to its model.
 #[derive(Debug, thiserror::Error)]
@@ -59,8 +60,8 @@ pub struct Diagnostic {
     pub message: String,
     /// 1-based line and column (in characters) of the offending text.
     pub location: Option<(usize, usize)>,
-    /// The offending line and the caret's width.
-    snippet: Option<(String, usize)>,
+    /// The offending line and the caret.
+    snippet: Option<Snippet>,
 }
 
 impl Diagnostic {
@@ -72,63 +73,26 @@ impl Diagnostic {
         span: Option<Range<usize>>,
     ) -> Self {
         let path = origin.map_or_else(|| "<scenario>".to_owned(), |o| o.path.clone());
-        let place = origin.zip(span).map(|(o, span)| place(&o.text, span));
+        let snippet = origin
+            .zip(span)
+            .map(|(o, span)| Snippet::of_span(&o.text, span));
         Self {
             path,
             field,
             message,
-            location: place.as_ref().map(|p| (p.0, p.1)),
-            snippet: place.map(|p| (p.2, p.3)),
+            location: snippet.as_ref().map(|p| (p.line, p.column)),
+            snippet,
         }
     }
 }
 
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.path)?;
-        if let Some((line, column)) = self.location {
-            write!(f, ":{line}:{column}")?;
-        }
-        write!(f, ": error: ")?;
-        if !self.field.is_empty() {
-            write!(f, "{}: ", self.field)?;
-        }
-        write!(f, "{}", self.message)?;
-        if let (Some((line, column)), Some((text, width))) = (self.location, &self.snippet) {
-            let gutter = line.to_string().len();
-            let indent: String = text
-                .chars()
-                .take(column - 1)
-                .map(|c| if c == '\t' { '\t' } else { ' ' })
-                .collect();
-            write!(f, "\n{:gutter$} |", "")?;
-            write!(f, "\n{line} | {text}")?;
-            write!(f, "\n{:gutter$} | {indent}{}", "", "^".repeat(*width))?;
-        }
-        Ok(())
+        let message = if self.field.is_empty() {
+            self.message.clone()
+        } else {
+            format!("{}: {}", self.field, self.message)
+        };
+        f.write_str(&render(&self.path, &message, self.snippet.as_ref()))
     }
-}
-
-/// `(line, column, line text, caret width)` of a byte span of `text`.
-fn place(text: &str, span: Range<usize>) -> (usize, usize, String, usize) {
-    let start = floor_char_boundary(text, span.start.min(text.len()));
-    let end = floor_char_boundary(text, span.end.clamp(start, text.len()));
-    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
-    let line = text[..start].matches('\n').count() + 1;
-    let column = text[line_start..start].chars().count() + 1;
-    let width = text[start..end.min(line_end)].chars().count().max(1);
-    (
-        line,
-        column,
-        text[line_start..line_end].trim_end_matches('\r').to_owned(),
-        width,
-    )
-}
-
-fn floor_char_boundary(text: &str, mut i: usize) -> usize {
-    while !text.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
 }

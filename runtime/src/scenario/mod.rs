@@ -191,6 +191,16 @@ v = [[-20.0, 20.0], [-20.0, 20.0]]
     }
 
     #[test]
+    fn errors_found_by_the_caller_are_placed_at_their_key_path() {
+        let s = Scenario::from_toml_str(MINIMAL, "s.toml").unwrap();
+        let d = s.error_at("model", "unknown model `two-link`");
+        assert_eq!(
+            d.to_string(),
+            "s.toml:2:9: error: model: unknown model `two-link`\n  |\n2 | model = \"two-link\"\n  |         ^^^^^^^^^^"
+        );
+    }
+
+    #[test]
     fn unknown_section_is_an_error() {
         let d = parse_err(&format!("{MINIMAL}\n[mpc]\nhorizon = 10\n"));
         assert_eq!(d.field, "mpc");

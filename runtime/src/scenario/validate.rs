@@ -33,6 +33,16 @@ impl Scenario {
         result
     }
 
+    /// An error at the key path `field` (`model`, `bounds.theta[1]`),
+    /// placed at its value in the file or at its nearest parent written
+    /// there: for what the caller checks itself, such as whether the model
+    /// is one it knows.
+    pub fn error_at(&self, field: &str, message: impl Into<String>) -> Diagnostic {
+        let mut errors = Errors::new(self.origin.as_ref());
+        errors.at_value(field.into(), message.into());
+        errors.found.remove(0)
+    }
+
     fn resolve_unrestored<M: Model>(&self, model: &mut M) -> Result<OcpSpec, ScenarioError> {
         let mut errors = Errors::new(self.origin.as_ref());
         let nq = M::NQ;
