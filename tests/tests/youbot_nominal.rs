@@ -77,8 +77,7 @@ fn assert_time_near_ipopt(sol: &NominalSolution, variant: &str, rel: f64, contex
 }
 
 /// T within 0.5 % of IPOPT's for `variant`: the spread of the minima the
-/// SQP reaches (at most 0.29 % above IPOPT's over 19 starts at 27b5e50,
-/// `bench/multistart.sh`; other settings reached 0.6 %, bench/README.md).
+/// SQP reaches from the starts of `bench/multistart.sh` (bench/README.md).
 fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
     assert_time_near_ipopt(sol, variant, 5e-3, context);
 }
@@ -150,9 +149,7 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (docs/problems.md): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
-    // Measured 29 with the null-space convexification (δI where needed) at
-    // violation ≤ 0.1, 60 with it only at ≤ 1e-4 and without δ, 107 with
-    // mirrored blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
+    // Room above the iterations of the default settings (bench/README.md).
     assert!(sol.iterations <= 40, "{} iterations", sol.iterations);
     // From the same guess IPOPT reaches the same KKT point: T* to 1e-8 (its
     // bound relaxation moves T* by 3e-9) and the same between-node σx. Which
@@ -196,9 +193,9 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
 /// From guesses of T far from T* the SQP still converges (to one of the
 /// local minima within 0.6 % of each other, see bench/ipopt/README.md). From
 /// 0.5 s the linearised constraints are nearly inconsistent and the QP
-/// multipliers explode; from 3 s Clarabel stopped with insufficient
-/// progress, and later the filter line search found no acceptable step.
-/// These failed before the elastic QP and feasibility restoration.
+/// multipliers explode; from 3 s the plain QP ends in Clarabel's
+/// insufficient progress, and later the filter accepts no step of it:
+/// these starts need the elastic QP and feasibility restoration.
 #[test]
 fn converges_from_initial_times_far_from_the_optimum() {
     for initial_time in [0.5, 3.0] {

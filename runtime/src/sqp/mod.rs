@@ -57,34 +57,26 @@ pub struct SqpSettings {
     /// Hessian of the QPs.
     pub hessian: HessianStrategy,
     /// Smallest eigenvalue of an exact Hessian block after mirroring.
-    /// Mirroring now acts only far from feasibility (see `local_violation`),
-    /// where a floor keeps the steps moderate. Measured with
-    /// `bench/multistart.sh` (19 T₀ in 0.3…8 s; iterations with strain /
-    /// without; failures): 1e-8 1228 / 1310; 1e-6 1118 / 1239, 1 failure;
-    /// 1e-5 1443 / 2307; 1e-4 1020 / 1083, 1 failure; 3e-4 979 / 1093;
-    /// **1e-3 975 / 1024**; 1e-2 1189 / 1919, 4 failures. (Before the
-    /// null-space convexification, a floor of 1e-4 limited every step along
-    /// the youBot's valleys: 533 iterations, against 107 at 1e-8.)
+    /// Mirroring acts only far from feasibility (see `local_violation`),
+    /// where a floor keeps the steps moderate; the default takes the fewest
+    /// iterations over the starts of `bench/multistart.sh`, without failures
+    /// (bench/README.md, "Settings of the SQP and its QPs").
     pub min_curvature: f64,
     /// At or below this constraint violation (∞-norm) the exact Hessian is
     /// convexified on the null space of the expected active rows (the Newton
     /// step is kept, damped by δI where the curvature there is negative; see
-    /// `convexify.rs`) rather than mirrored block by block. Measured with
-    /// `bench/multistart.sh` at the other defaults (19 T₀ in 0.3…8 s;
-    /// iterations with strain / without; failures): **0.1 975 / 1024**;
-    /// 1e-4 1599 / 1803; 0.03 1044 / 1133, 1 failure; 0.3 1520 / 1508,
-    /// 4 failures; 1 1246 / 1306, 5 failures. Far from feasibility the
-    /// convexified Newton steps are huge and the filter cuts them.
+    /// `convexify.rs`) rather than mirrored block by block. Far from
+    /// feasibility the convexified Newton steps are huge and the filter cuts
+    /// them; the default is chosen like `min_curvature` (bench/README.md).
     pub local_violation: f64,
     /// Initial BFGS blocks (and the first QP's Hessian) are this times the identity.
     pub initial_hessian: f64,
     /// Added to the diagonal of the QP Hessian (keeps variables outside all
     /// elements bounded).
     pub regularization: f64,
-    /// ℓ₁ penalty of the elastic QP used when the linearised constraints are
-    /// inconsistent … (It bounds the multipliers, and so the next exact
-    /// Hessian; on the youBot 1e2 solves from every T₀ in 0.3…8 s, 1e4 from
-    /// 6 of 11.)
+    /// ℓ₁ penalty ν of the elastic QP used when the linearised constraints
+    /// are inconsistent … (ν bounds the multipliers, and so the next exact
+    /// Hessian: a large ν lets both grow, bench/README.md.)
     pub elastic_penalty: f64,
     /// … or when a QP multiplier exceeds this.
     pub max_multiplier: f64,

@@ -118,17 +118,15 @@ impl Qp {
             // Tighter than Clarabel's defaults: the SQP's KKT test (1e-6)
             // reads the QP's multipliers, and its feasibility test (1e-9) the
             // steps' linearised residuals, so both must be accurate below
-            // those. (1e-10 against 1e-11: 3–6 % faster on the youBot, same
-            // iterations, T* moved by 2e-11 relative; 1e-9 saves 8 % but
-            // moves T* by 5e-10, too close to the feasibility tolerance.)
+            // those; 1e-9 would move T* too close to the feasibility
+            // tolerance, and tighter ones only cost time (bench/README.md).
             .tol_gap_abs(1e-10)
             .tol_gap_rel(1e-10)
             .tol_feas(1e-10)
             .tol_ktratio(1e-9)
-            // Iterative refinement costs a fifth of the SQP's instructions on
-            // the youBot (callgrind: 2.77e9 → 2.18e9 for 39 iterations) and
-            // changes no iterate there (KKT residuals equal to 13 digits):
-            // each interior-point step corrects the residuals anyway.
+            // No iterative refinement: each interior-point step corrects the
+            // residuals anyway, so it costs time and changes no iterate
+            // (bench/README.md).
             .iterative_refinement_enable(false)
             // One thread: faer's parallel LDLᵀ (Clarabel's default, 0 =
             // every core) spins in rayon's scheduler on these small KKT

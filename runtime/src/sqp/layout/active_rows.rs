@@ -74,9 +74,8 @@ impl Layout {
     /// stationarity in d, so `zᵢ + ρ(aᵢᵀd − bᵢ)` (i ∈ W) satisfy the plain
     /// one exactly. (An inequality in W that the QP left inactive has
     /// `aᵢᵀd < bᵢ`; its multiplier is clamped at 0, and there the shifted
-    /// QP was not the plain one.) Without this the KKT test
-    /// sees the QP's primal residual times ρ (on the youBot a plateau at
-    /// 6.9e-7 with ρ = 1e4).
+    /// QP was not the plain one.) Without this the KKT test would see the
+    /// QP's primal residual times ρ.
     pub fn unshift_multipliers(
         &self,
         jac: &[f64],
