@@ -103,16 +103,30 @@ fn table_scenario_differs_only_in_tau() {
     assert_eq!(b.params().by_name("tau"), Some(45e6));
 }
 
+/// `Scenario::load` reads the file it is given and keeps its path and text
+/// to place the errors found later: an edited copy of the case study on
+/// disk fails to resolve at its own line, under its own path; a missing
+/// file is a read error.
 #[test]
-fn scenario_files_on_disk_are_the_built_in_texts() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../models/");
-    let a = Scenario::load(format!("{dir}youbot_glass.toml")).unwrap();
-    assert!(a.source_path().unwrap().ends_with("youbot_glass.toml"));
-    assert_eq!(
-        std::fs::read_to_string(format!("{dir}youbot_glass.toml")).unwrap(),
-        YOUBOT_GLASS_SCENARIO
-    );
-    let err = Scenario::load(format!("{dir}no_such.toml")).unwrap_err();
+fn loaded_files_place_their_errors_under_their_path() {
+    let text = edited("[-1.13, 1.57]", "[1.57, -1.13]");
+    let path = std::env::temp_dir().join(format!("vitrum-scenario-{}.toml", std::process::id()));
+    std::fs::write(&path, &text).unwrap();
+    let loaded = Scenario::load(&path);
+    std::fs::remove_file(&path).unwrap();
+    let scenario = loaded.unwrap();
+    let shown = path.display().to_string();
+    assert_eq!(scenario.source_path(), Some(shown.as_str()));
+    let err = scenario.resolve(&mut YoubotGlass::default()).unwrap_err();
+    let [d] = err.diagnostics() else {
+        panic!("expected one error, got {err}");
+    };
+    assert_eq!(d.path, shown);
+    assert_eq!(d.field, "bounds.theta[1]");
+    assert_eq!(d.location, Some((line_of(&text, "[1.57, -1.13]"), 25)));
+
+    let missing = std::env::temp_dir().join("vitrum-no-such-scenario.toml");
+    let err = Scenario::load(&missing).unwrap_err();
     assert!(matches!(err, ScenarioError::Read { .. }));
     assert!(
         err.to_string()

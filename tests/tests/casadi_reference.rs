@@ -33,9 +33,8 @@ fn matches_the_casadi_reference() {
         };
         let loads = call(YoubotGlass::loads, 6);
         let measures = call(YoubotGlass::measures, 2);
-        let mut energy = call(YoubotGlass::energy, 2);
-        energy.truncate(2);
-        let ours: [(&str, Vec<f64>); 9] = [
+        let energy = call(YoubotGlass::energy, 2);
+        let ours: [(&str, Vec<f64>); 10] = [
             ("f", call(YoubotGlass::dynamics, 9)),
             ("gamma", call(YoubotGlass::mass_matrix, 9)),
             ("h", call(YoubotGlass::bias, 3)),
@@ -45,6 +44,7 @@ fn matches_the_casadi_reference() {
             ("sigma_y", vec![measures[1]]),
             ("jac_s", call(YoubotGlass::jac_s, 81)),
             ("Ek", vec![energy[0]]),
+            ("Ep", vec![energy[1]]),
         ];
         for (key, values) in ours {
             let reference = floats(&case[key]);
@@ -57,6 +57,5 @@ fn matches_the_casadi_reference() {
                 );
             }
         }
-        assert!(close(energy[1], floats(&case["Ep"])[0], 1e-9));
     }
 }

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_matches_finite_differences, central_difference, relative_step, rng, state};
+use common::{assert_columns_match, assert_matches_finite_differences, relative_step, rng, state};
 use rand::RngExt;
 use vitrum::Model;
 use vitrum::rk4::{Rk4, Rk4Work, Trace, n_params};
@@ -28,6 +28,18 @@ fn end(m: &M, rk4: &Rk4, p: &[f64], sens: Option<&mut [f64]>, work: &mut Rk4Work
     x
 }
 
+/// The trace of a piece from p, recorded for the second-order adjoint.
+fn recorded_trace(m: &M, rk4: &Rk4, p: &[f64], work: &mut Rk4Work) -> Trace {
+    work.record = true;
+    let mut s = vec![0.0; NS * n_params::<M>()];
+    end(m, rk4, p, Some(&mut s), work);
+    work.record = false;
+    let mut trace = Trace::default();
+    work.swap_trace(&mut trace);
+    trace
+}
+
+/// A random p: a state within the bounds, |v| ≤ 20, T in [0.3, 1].
 fn random_p(r: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
     let mut p = state(r).to_vec();
     p.extend([0, 1, 2].map(|_| r.random_range(-20.0..20.0)));
@@ -46,21 +58,16 @@ fn sensitivities_match_finite_differences() {
         let p = random_p(&mut r);
         let mut s = vec![0.0; NS * np];
         end(&m, &rk4, &p, Some(&mut s), &mut work);
-        for j in 0..np {
-            let column = central_difference(
-                |p| end(&m, &rk4, p, None, &mut work),
-                &p,
-                j,
-                relative_step(&p, j, 1e-6),
-            );
-            for (i, &fd) in column.iter().enumerate() {
-                let a = s[i * np + j];
-                assert!(
-                    (a - fd).abs() <= 1e-6 * a.abs().max(1.0),
-                    "S[{i}][{j}] = {a}, finite difference {fd}"
-                );
-            }
-        }
+        assert_columns_match(
+            "S",
+            &s,
+            np,
+            np,
+            |p| end(&m, &rk4, p, None, &mut work),
+            &p,
+            |j| relative_step(&p, j, 1e-6),
+            1e-6,
+        );
     }
 }
 
@@ -82,12 +89,7 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
                 .map(|j| (0..NS).map(|i| lambda[i] * s[i * np + j]).sum::<f64>())
                 .collect::<Vec<f64>>()
         };
-        work.record = true;
-        let mut s = vec![0.0; NS * np];
-        end(&m, &rk4, &p, Some(&mut s), &mut work);
-        work.record = false;
-        let mut trace = Trace::default();
-        work.swap_trace(&mut trace);
+        let trace = recorded_trace(&m, &rk4, &p, &mut work);
         let mut hess = vec![0.0; np * np];
         rk4.lagrangian_hessian(&m, p[NS + 3], &lambda, &trace, |_, _| None, &mut hess);
         assert_matches_finite_differences(&hess, &p, |p| grad(p, &mut work));
@@ -147,12 +149,7 @@ fn lagrangian_hessian_with_path_terms_matches_finite_differences() {
             }
             g
         };
-        work.record = true;
-        let mut s = vec![0.0; NS * np];
-        end(&m, &rk4, &p, Some(&mut s), &mut work);
-        work.record = false;
-        let mut trace = Trace::default();
-        work.swap_trace(&mut trace);
+        let trace = recorded_trace(&m, &rk4, &p, &mut work);
         let mut hess = vec![0.0; np * np];
         let path = |_: usize, x: &[f64]| {
             let mut hc = vec![0.0; nc * nz * nz];

@@ -1,7 +1,8 @@
 //! The multiple-shooting NLP of the youBot with every path constraint after
 //! every RK4 step: its rows, its constraint Jacobian against central
-//! differences of the constraint values, and its exact element Hessians
-//! against central differences of the Lagrangian's gradient.
+//! differences of the constraint values, and its exact element Hessians,
+//! summed and one by one, against central differences of the Lagrangian's
+//! gradient.
 
 mod common;
 
@@ -49,6 +50,34 @@ fn random_x(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f
     }
     x[nlp.t()] = r.random_range(0.08..0.16);
     x
+}
+
+/// Random multipliers of `(g, h)`: in [−1, 1] on the equalities, [0, 1] on
+/// the inequalities, none zero (so that every row's curvature counts).
+fn random_multipliers(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
+    let n_eq = nlp.n_eq();
+    (0..n_eq + nlp.n_ineq())
+        .map(|i| {
+            if i < n_eq {
+                r.random_range(-1.0..1.0)
+            } else {
+                r.random_range(0.0..1.0)
+            }
+        })
+        .collect()
+}
+
+/// A random point and multipliers, and the element Hessians of the
+/// Lagrangian there.
+fn hessians_at_random_point(
+    nlp: &mut MultipleShooting<M>,
+    r: &mut rand_chacha::ChaCha8Rng,
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
+    let x = random_x(nlp, r);
+    let z = random_multipliers(nlp, r);
+    let mut blocks = vec![Vec::new(); nlp.elements().len()];
+    assert!(nlp.lagrangian_hessians(&x, &z, &mut blocks));
+    (x, z, blocks)
 }
 
 /// The constraint values `(g, h)` at x.
@@ -129,22 +158,11 @@ fn lagrangian_hessian_matches_central_differences_of_its_gradient() {
     let mut m = M::default();
     let spec = spec(&mut m);
     let mut nlp = MultipleShooting::new(&m, spec);
-    let (rows, n, n_eq) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars(), nlp.n_eq());
+    let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
     let elements = nlp.elements();
     let mut r = rng(61);
     for _ in 0..3 {
-        let x = random_x(&nlp, &mut r);
-        let z: Vec<f64> = (0..rows)
-            .map(|i| {
-                if i < n_eq {
-                    r.random_range(-1.0..1.0)
-                } else {
-                    r.random_range(0.0..1.0)
-                }
-            })
-            .collect();
-        let mut blocks = vec![Vec::new(); elements.len()];
-        assert!(nlp.lagrangian_hessians(&x, &z, &mut blocks));
+        let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
         let mut hess = vec![0.0; n * n];
         for (e, block) in elements.iter().zip(&blocks) {
             let w = e.vars.len();
@@ -164,5 +182,41 @@ fn lagrangian_hessian_matches_central_differences_of_its_gradient() {
             g
         };
         assert_matches_finite_differences(&hess, &x, gradient);
+    }
+}
+
+/// Each element's block alone against central differences of the gradient
+/// of its own Lagrangian `Lₑ = Σ_{i∈e} zᵢ cᵢ` over its variables (the
+/// objective T is linear): the SQP mirrors and convexifies the blocks one
+/// by one, so a row's curvature in another element's block, which leaves
+/// the sum over the elements unchanged, would change its steps.
+#[test]
+fn each_element_hessian_matches_central_differences_of_its_lagrangian() {
+    let mut m = M::default();
+    let spec = spec(&mut m);
+    let mut nlp = MultipleShooting::new(&m, spec);
+    let n = nlp.n_vars();
+    let elements = nlp.elements();
+    let mut r = rng(62);
+    for _ in 0..2 {
+        let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
+        for (e, block) in elements.iter().zip(&blocks) {
+            assert!(!e.objective, "the objective T has no curvature");
+            let at = |y: &[f64]| {
+                let mut x = x.clone();
+                for (&v, &y) in e.vars.iter().zip(y) {
+                    x[v] = y;
+                }
+                x
+            };
+            let gradient = |y: &[f64]| {
+                let jac = dense_jacobian(&mut nlp, &at(y));
+                (e.vars.iter())
+                    .map(|&v| e.constraints.iter().map(|&i| z[i] * jac[i * n + v]).sum())
+                    .collect()
+            };
+            let y: Vec<f64> = e.vars.iter().map(|&v| x[v]).collect();
+            assert_matches_finite_differences(block, &y, gradient);
+        }
     }
 }

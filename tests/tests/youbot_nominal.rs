@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::workspace_file;
+use common::{RATE, THETA, TORQUE, workspace_file};
 use vitrum::Model;
 use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, resimulate, solve_nominal};
 use vitrum::rk4::Rk4;
@@ -110,18 +110,13 @@ fn check_nodes(sol: &NominalSolution) {
         "continuity defect {}",
         sol.max_defect
     );
-    let bounds = [(-2.95, 2.95), (-1.13, 1.57), (-2.88, 2.88)];
-    let torque = [10.0, 10.0, 1.0];
     let tol = 1e-9;
+    let within = |x: f64, (lo, hi): (f64, f64)| lo - tol <= x && x <= hi + tol;
     for s in &sol.node_s {
         for i in 0..3 {
+            assert!(within(s[i], THETA[i]), "θ{i} = {} out of bounds", s[i]);
             assert!(
-                s[i] >= bounds[i].0 - tol && s[i] <= bounds[i].1 + tol,
-                "θ{i} = {} out of bounds",
-                s[i]
-            );
-            assert!(
-                s[6 + i].abs() <= torque[i] + tol,
+                within(s[6 + i], TORQUE[i]),
                 "u{i} = {} out of bounds",
                 s[6 + i]
             );
@@ -129,7 +124,7 @@ fn check_nodes(sol: &NominalSolution) {
     }
     for v in &sol.node_v {
         assert!(
-            v.iter().all(|x| x.abs() <= 20.0 + tol),
+            (0..3).all(|i| within(v[i], RATE[i])),
             "v = {v:?} out of bounds"
         );
     }

@@ -14,6 +14,8 @@ pub fn rng(seed: u64) -> ChaCha8Rng {
 pub const THETA: [(f64, f64); 3] = [(-2.95, 2.95), (-1.13, 1.57), (-2.88, 2.88)];
 /// Torque bounds of Table I.
 pub const TORQUE: [(f64, f64); 3] = [(-10.0, 10.0), (-10.0, 10.0), (-1.0, 1.0)];
+/// Bounds of the torque rates v = u̇ in the case study.
+pub const RATE: [(f64, f64); 3] = [(-20.0, 20.0); 3];
 
 /// A random youBot state s = (θ, θ̇, u): θ and u within Table I's bounds,
 /// |θ̇| ≤ 3 rad/s.
