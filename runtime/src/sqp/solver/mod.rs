@@ -7,23 +7,28 @@
 //! inconsistent or nearly so). The step length α backtracks from 1 until the
 //! [`Filter`] accepts `x + αd`. If it accepts none, or the elastic QP
 //! predicts no reduction of the violation, a feasibility-restoration step
-//! ([`restoration_step`]) is taken on its reduction of the violation alone;
-//! where even that predicts none, x is a stationary point of the violation:
-//! locally infeasible. B is the exact Hessian,
-//! nearly feasible convexified on the null space of the active rows (with
-//! δI if needed, [`Convexifier`]), else each Lagrangian element's
-//! eigenvalues mirrored; or damped-BFGS blocks.
-//! The iteration stops when the KKT residual — stationarity of the
+//! ([`restoration_step`](super::restoration::restoration_step)) is taken on
+//! its reduction of the violation alone; where even that predicts none, x is
+//! a stationary point of the violation: locally infeasible. B is the exact
+//! Hessian, nearly feasible convexified on the null space of the active rows
+//! (with δI if needed, [`Convexifier`]), else each Lagrangian element's
+//! eigenvalues mirrored; or damped-BFGS blocks. The iteration stops when the KKT residual — stationarity of the
 //! Lagrangian, primal feasibility and complementarity, each in ∞-norm — is
 //! below the tolerance.
+//!
+//! An iteration is a sequence of methods of [`Sqp`], the state of a solve:
+//! the QP step (here, its Hessian in [`hessian`]), the convergence test, the
+//! line search or restoration ([`globalisation`]), and the move.
+
+mod globalisation;
+mod hessian;
 
 use super::bfgs::DampedBfgs;
 use super::convexify::Convexifier;
-use super::filter::{Filter, GAMMA_THETA, StepKind};
+use super::filter::Filter;
 use super::layout::Layout;
 use super::point::Point;
 use super::qp::{Qp, QpStatus};
-use super::restoration::{Restoration, restoration_step};
 use super::{HessianStrategy, IterationLog, SqpResult, SqpSettings, SqpStatus};
 use crate::nlp::Nlp;
 use std::ops::ControlFlow::{self, Break, Continue};
@@ -329,68 +334,6 @@ impl<'s> Sqp<'s> {
         })
     }
 
-    /// Whether this iteration's QP has the exact element Hessians (then in
-    /// `exact_blocks`): once multipliers exist, while the problem has them;
-    /// else the BFGS blocks.
-    fn exact_hessians(&mut self, nlp: &mut impl Nlp, iteration: usize) -> bool {
-        if self.have_exact && iteration > 0 {
-            let z = self.lay.constraint_multipliers(&self.z);
-            self.have_exact = nlp.lagrangian_hessians(&self.point.x, &z, &mut self.exact_blocks);
-        }
-        self.have_exact && iteration > 0
-    }
-
-    /// Near feasibility, P (in `p_values`) is the exact Hessian convexified
-    /// on the active rows' null space (with δI if it has negative curvature
-    /// there), which keeps the Newton step: its `(ρ, δ)`. `(0, 0)` far from
-    /// feasibility, or if that fails: the blocks are then to be made
-    /// positive definite one by one ([`Sqp::positive_hessian`]).
-    fn convexify(&mut self, exact: bool) -> (f64, f64) {
-        let (lay, point) = (&self.lay, &self.point);
-        if exact && lay.violation(&point.c).1 <= self.settings.local_violation {
-            let regularization = self.settings.regularization;
-            lay.assemble(
-                |e| &self.exact_blocks[e],
-                regularization,
-                &mut self.h_values,
-            );
-            lay.active_row_term(&point.jac, &self.active, &mut self.row_term);
-            let convexified =
-                self.convexifier
-                    .convexify(&self.h_values, &self.row_term, &mut self.p_values);
-            if let Some(c) = convexified {
-                return (c.rho, c.delta);
-            }
-        }
-        (0.0, 0.0)
-    }
-
-    /// P (in `p_values`) from positive definite blocks: the exact ones
-    /// mirrored, or the BFGS ones.
-    fn positive_hessian(&mut self, exact: bool) {
-        let (lay, settings) = (&self.lay, self.settings);
-        if exact {
-            for (e, el) in lay.elements.iter().enumerate() {
-                mirror(
-                    &mut self.exact_blocks[e],
-                    el.vars.len(),
-                    settings.min_curvature,
-                );
-            }
-            lay.assemble(
-                |e| &self.exact_blocks[e],
-                settings.regularization,
-                &mut self.p_values,
-            );
-        } else {
-            lay.assemble(
-                |e| self.bfgs[e].matrix(),
-                settings.regularization,
-                &mut self.p_values,
-            );
-        }
-    }
-
     /// Solves the elastic QP `min … + ν Σ(p + m + t)` s.t. `g + J d = p − m`,
     /// `h + J d ≤ t`, extending this iteration's QP data by the elastic
     /// variables.
@@ -406,143 +349,6 @@ impl<'s> Sqp<'s> {
         self.q
             .extend(std::iter::repeat_n(settings.elastic_penalty, n_el));
         qp.solve(p_values, &self.q, a_values, b)
-    }
-
-    /// The filter line search: backtracking from the full step (after one
-    /// second-order correction of it) until the filter accepts a trial point.
-    /// The accepted α, with the point in `trial`; `None` if it accepts none,
-    /// or if the elastic QP predicts no reduction of the violation (either ν
-    /// is too small against ∇φ or x is a stationary point of the violation:
-    /// restoration tells which).
-    fn line_search(&mut self, nlp: &mut impl Nlp, step: &Step, l1: f64, linf: f64) -> Option<f64> {
-        let settings = self.settings;
-        let (lay, point) = (&self.lay, &self.point);
-        let stalled = step.elastic
-            && linf > settings.feasibility_tolerance
-            && !Layout::reduces_violation(
-                l1,
-                lay.linearised_violation(&point.c, &point.jac, &step.d),
-            );
-        if stalled {
-            return None;
-        }
-        let here = (point.phi, l1);
-        let slope = dot(&point.grad, &step.d);
-        let full = self.try_step(nlp, &step.d, 1.0);
-        let mut verdict = self.filter.accepts(here, slope, 1.0, full);
-        if verdict.is_none() && full.1 >= l1 {
-            verdict = self.second_order_correction(nlp, step, here, slope);
-        }
-        let mut alpha = 1.0;
-        while verdict.is_none() {
-            alpha *= 0.5;
-            if alpha < settings.min_step {
-                break;
-            }
-            let values = self.try_step(nlp, &step.d, alpha);
-            verdict = self.filter.accepts(here, slope, alpha, values);
-        }
-        if verdict == Some(StepKind::Feasibility) {
-            self.filter.augment(here);
-        }
-        verdict.map(|_| alpha)
-    }
-
-    /// Second-order correction against the Maratos effect (the full step
-    /// raised the violation): the QP re-solved with the linearisation
-    /// shifted to hit `c(x + d)` (in `trial_c`), and the filter's verdict on
-    /// its full step.
-    fn second_order_correction(
-        &mut self,
-        nlp: &mut impl Nlp,
-        step: &Step,
-        here: (f64, f64),
-        slope: f64,
-    ) -> Option<StepKind> {
-        let (lay, point) = (&self.lay, &self.point);
-        for (idx, &(r, col)) in lay.jac.iter().enumerate() {
-            self.trial_c[r] -= point.jac[idx] * step.d[col];
-        }
-        for (r, &cv) in self.trial_c.iter().enumerate() {
-            self.b[lay.qp_row(r)] = -cv;
-        }
-        lay.shifted_gradient(
-            &point.grad,
-            &point.jac,
-            &self.b,
-            &self.active,
-            step.rho,
-            &mut self.q,
-        );
-        let qp = self.qps.get(lay, step.elastic);
-        if qp.solve(&self.p_values, &self.q, &self.a_values, &self.b) != QpStatus::Solved {
-            return None;
-        }
-        let corrected = qp.x[..lay.n].to_vec();
-        let values = self.try_step(nlp, &corrected, 1.0);
-        self.filter.accepts(here, slope, 1.0, values)
-    }
-
-    /// Feasibility restoration: a step that only reduces the violation, to
-    /// a point the filter (now holding this iterate) admits; its α, with the
-    /// point in `trial`.
-    fn restore(
-        &mut self,
-        nlp: &mut impl Nlp,
-        iteration: usize,
-        l1: f64,
-        linf: f64,
-    ) -> ControlFlow<Stop, (f64, Restoration)> {
-        let settings = self.settings;
-        let qp = self.qps.get(&self.lay, true);
-        let step = match restoration_step(&self.lay, qp, &self.point, settings) {
-            Ok(step) => step,
-            Err(status) => {
-                return Break(Stop::numerical(format!(
-                    "the QP solver failed in feasibility restoration at iteration {iteration} ({status:?})"
-                )));
-            }
-        };
-        let Some(step) = step else {
-            // Just above the tolerance the QP's own accuracy decides.
-            let (status, what) = if linf > 1e3 * settings.feasibility_tolerance {
-                (SqpStatus::Infeasible, "the problem is locally infeasible")
-            } else {
-                (
-                    SqpStatus::NumericalError,
-                    "it stalls just above the feasibility tolerance",
-                )
-            };
-            let message = format!(
-                "no step reduces the constraint violation {linf:.3e} (iteration {iteration}): {what}"
-            );
-            return Break(Stop { status, message });
-        };
-        self.filter.augment((self.point.phi, l1));
-        let mut alpha = 1.0;
-        while alpha >= settings.min_step {
-            let (phi, theta) = self.try_step(nlp, &step.d, alpha);
-            if theta <= (1.0 - GAMMA_THETA) * l1 && self.filter.admits((phi, theta)) {
-                return Continue((alpha, step));
-            }
-            alpha *= 0.5;
-        }
-        Break(Stop::numerical(format!(
-            "feasibility restoration found no step that reduces the violation {linf:.3e} \
-             (iteration {iteration})"
-        )))
-    }
-
-    /// φ and the ℓ₁ violation at the trial point `x + α step` (clamped into
-    /// the bounds), which is left in `trial` with its constraints in `trial_c`.
-    fn try_step(&mut self, nlp: &mut impl Nlp, step: &[f64], alpha: f64) -> (f64, f64) {
-        let (lay, x) = (&self.lay, &self.point.x);
-        for i in 0..lay.n {
-            self.trial[i] = (x[i] + alpha * step[i]).clamp(lay.lb[i], lay.ub[i]);
-        }
-        let phi = nlp.objective(&self.trial, &mut self.trial_grad);
-        nlp.constraints(&self.trial, &mut self.trial_c, None);
-        (phi, lay.violation(&self.trial_c).0)
     }
 
     /// Moves to the accepted trial point, then (quasi-Newton) updates each
@@ -572,28 +378,6 @@ impl<'s> Sqp<'s> {
         std::mem::swap(&mut self.active, &mut self.next_active);
         Continue(())
     }
-}
-
-/// Makes a symmetric block positive definite by mirroring its eigenvalues:
-/// `H = Q Λ Qᵀ → Q max(|Λ|, ε) Qᵀ` (acados' "mirror" regularisation keeps the
-/// curvature's magnitude in every direction, so steps stay well scaled).
-fn mirror(block: &mut [f64], n: usize, eps: f64) {
-    let h = nalgebra::DMatrix::from_row_slice(n, n, block);
-    let h = (&h + h.transpose()) * 0.5;
-    let eig = h.symmetric_eigen();
-    let lambda = eig.eigenvalues.map(|l| l.abs().max(eps));
-    let fixed = &eig.eigenvectors
-        * nalgebra::DMatrix::from_diagonal(&lambda)
-        * eig.eigenvectors.transpose();
-    for i in 0..n {
-        for j in 0..n {
-            block[i * n + j] = fixed[(i, j)];
-        }
-    }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// `‖v‖∞`.
