@@ -30,10 +30,10 @@ pub struct MpcArgs {
 
 /// Runs `vitrum mpc` until stdin ends.
 pub fn run(args: &MpcArgs) -> Result<(), String> {
-    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
+    let scenario = load_scenario(args.scenario.as_deref())?;
     match scenario.model.as_str() {
         "youbot-glass" => serve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, &text, other)),
+        other => Err(unknown_model(&scenario, other)),
     }
 }
 

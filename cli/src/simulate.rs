@@ -41,10 +41,10 @@ pub struct SimulateArgs {
 
 /// Runs `vitrum simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
-    let (scenario, text) = load_scenario(args.scenario.as_deref())?;
+    let scenario = load_scenario(args.scenario.as_deref())?;
     match scenario.model.as_str() {
         "youbot-glass" => simulate(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, &text, other)),
+        other => Err(unknown_model(&scenario, other)),
     }
 }
 

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::workspace_file;
+use common::{RATE, THETA, TORQUE, workspace_file};
 use vitrum::Model;
 use vitrum::ocp::{Guess, NominalSolution, OcpSpec, PathConstraints, resimulate, solve_nominal};
 use vitrum::rk4::Rk4;
@@ -77,8 +77,7 @@ fn assert_time_near_ipopt(sol: &NominalSolution, variant: &str, rel: f64, contex
 }
 
 /// T within 0.5 % of IPOPT's for `variant`: the spread of the minima the
-/// SQP reaches (at most 0.29 % above IPOPT's over 19 starts at 27b5e50,
-/// `bench/multistart.sh`; other settings reached 0.6 %, bench/README.md).
+/// SQP reaches from the starts of `bench/multistart.sh` (bench/README.md).
 fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
     assert_time_near_ipopt(sol, variant, 5e-3, context);
 }
@@ -111,18 +110,13 @@ fn check_nodes(sol: &NominalSolution) {
         "continuity defect {}",
         sol.max_defect
     );
-    let bounds = [(-2.95, 2.95), (-1.13, 1.57), (-2.88, 2.88)];
-    let torque = [10.0, 10.0, 1.0];
     let tol = 1e-9;
+    let within = |x: f64, (lo, hi): (f64, f64)| lo - tol <= x && x <= hi + tol;
     for s in &sol.node_s {
         for i in 0..3 {
+            assert!(within(s[i], THETA[i]), "θ{i} = {} out of bounds", s[i]);
             assert!(
-                s[i] >= bounds[i].0 - tol && s[i] <= bounds[i].1 + tol,
-                "θ{i} = {} out of bounds",
-                s[i]
-            );
-            assert!(
-                s[6 + i].abs() <= torque[i] + tol,
+                within(s[6 + i], TORQUE[i]),
                 "u{i} = {} out of bounds",
                 s[6 + i]
             );
@@ -130,7 +124,7 @@ fn check_nodes(sol: &NominalSolution) {
     }
     for v in &sol.node_v {
         assert!(
-            v.iter().all(|x| x.abs() <= 20.0 + tol),
+            (0..3).all(|i| within(v[i], RATE[i])),
             "v = {v:?} out of bounds"
         );
     }
@@ -150,9 +144,7 @@ fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_no
     }
     // The between-node check is reported (docs/problems.md): here σx overshoots τ.
     assert!(sol.max_violation_between_nodes > 0.0);
-    // Measured 29 with the null-space convexification (δI where needed) at
-    // violation ≤ 0.1, 60 with it only at ≤ 1e-4 and without δ, 107 with
-    // mirrored blocks only, 533 with the ℓ1 merit and a curvature floor of 1e-4.
+    // Room above the iterations of the default settings (bench/README.md).
     assert!(sol.iterations <= 40, "{} iterations", sol.iterations);
     // From the same guess IPOPT reaches the same KKT point: T* to 1e-8 (its
     // bound relaxation moves T* by 3e-9) and the same between-node σx. Which
@@ -196,9 +188,9 @@ fn from_ipopts_solution_both_variants_stay_at_the_same_kkt_point() {
 /// From guesses of T far from T* the SQP still converges (to one of the
 /// local minima within 0.6 % of each other, see bench/ipopt/README.md). From
 /// 0.5 s the linearised constraints are nearly inconsistent and the QP
-/// multipliers explode; from 3 s Clarabel stopped with insufficient
-/// progress, and later the filter line search found no acceptable step.
-/// These failed before the elastic QP and feasibility restoration.
+/// multipliers explode; from 3 s the plain QP ends in Clarabel's
+/// insufficient progress, and later the filter accepts no step of it:
+/// these starts need the elastic QP and feasibility restoration.
 #[test]
 fn converges_from_initial_times_far_from_the_optimum() {
     for initial_time in [0.5, 3.0] {
