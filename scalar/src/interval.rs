@@ -1,6 +1,10 @@
 //! Rigorous intervals with outward rounding, after IEEE 1788 (set-based
 //! flavour, bare intervals).
 //!
+//! (About 600 lines in one file: the representation, its outward rounding
+//! and the operations are one concept, each operation written against the
+//! same invariants below.)
+//!
 //! An [`Interval`] `[lo, hi]` is the set of reals `{x : lo ≤ x ≤ hi}`. Bounds
 //! may be infinite (`[-∞, 1]` is the half-line `x ≤ 1`; the infinities are not
 //! members), and there is an empty interval. Every operation returns an

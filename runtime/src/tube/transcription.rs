@@ -18,6 +18,10 @@
 //! [`TubeShooting::set_omega`] from a tube ([`super::propagate`]).
 //! Element k of the Lagrangian is `(X_k, P_k, T)` with piece k's defect and
 //! rows; a last element `(X_N, U)` holds the terminal rows.
+//!
+//! (About 670 lines in one file: most of it is the one [`Nlp`]
+//! implementation, whose methods must agree on this variable and row
+//! layout.)
 
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, packed_index, packed_len, packed_pairs};
