@@ -120,8 +120,7 @@ pub struct ClosedLoop<'a, M: Model> {
 /// Decisions of one run at most: a controller that stops making progress
 /// ends the run with an error rather than looping.
 const MAX_DECISIONS: usize = 100_000;
-/// A run has arrived within this relative distance of its arrival time
-/// (the end of a plan's last piece and its T differ by rounding).
+/// Relative tolerance of [`arrived`].
 const ARRIVAL_TOLERANCE: f64 = 1e-12;
 
 impl<'a, M: Model> ClosedLoop<'a, M> {
@@ -154,11 +153,6 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
         })
     }
 
-    /// W.
-    pub fn disturbance(&self) -> &Disturbance {
-        &self.disturbance
-    }
-
     /// One run of `controller` under `noise`.
     pub fn run(&self, controller: &mut impl Controller, noise: Noise, r: &mut impl Rng) -> Run {
         let mut s: Vec<f64> = self.spec.initial.iter().map(|x| x.unwrap_or(0.0)).collect();
@@ -179,13 +173,18 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
         let mut noise_state = NoiseState::new(M::NW);
         let mut t = 0.0;
         self.check(&mut run, t, &s, None);
-        for _ in 0..MAX_DECISIONS {
+        for decisions in 1.. {
+            if decisions > MAX_DECISIONS {
+                run.error = Some(format!(
+                    "more than {MAX_DECISIONS} decisions before t = {t} s"
+                ));
+                break;
+            }
             let d = controller.decide(t, &s);
             record_decision(&mut run, &d);
             run.arrival = d.arrival;
-            let arrived = t >= d.arrival - ARRIVAL_TOLERANCE * d.arrival.abs().max(1.0);
             if d.law.end <= t {
-                if !arrived {
+                if !arrived(t, d.arrival) {
                     run.error = Some(format!(
                         "the controller's law at t = {t} s ends at {} s, before its arrival {} s",
                         d.law.end, d.arrival
@@ -198,7 +197,7 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
                 break;
             }
             t = d.law.end;
-            if t >= d.arrival - ARRIVAL_TOLERANCE * d.arrival.abs().max(1.0) {
+            if arrived(t, d.arrival) {
                 break;
             }
         }
@@ -383,6 +382,12 @@ impl NoiseState {
             },
         }
     }
+}
+
+/// Whether time t has reached `arrival`, up to rounding (the end of a
+/// plan's last piece and its T differ in the last bits).
+fn arrived(t: f64, arrival: f64) -> bool {
+    t >= arrival - ARRIVAL_TOLERANCE * arrival.abs().max(1.0)
 }
 
 /// `eᵀ A e` for A (row-major).
