@@ -1,13 +1,13 @@
 //! The controllers the CLI runs in closed loop, built from a scenario:
-//! `--controller nominal|tube` of `vitrum simulate` and `vitrum mpc`.
+//! `--controller nominal|robust|tube` of `vitrum simulate` and `vitrum mpc`.
 
 use clap::ValueEnum;
 use std::time::Instant;
 use vitrum::Model;
-use vitrum::closed_loop::{Controller, Decision, NominalMpc, TubeLaw};
-use vitrum::ocp::{OcpSpec, solve_nominal};
+use vitrum::closed_loop::{Controller, Decision, NominalMpc, RobustMpc, TubeLaw};
+use vitrum::ocp::{NominalSolution, OcpSpec, solve_nominal};
 use vitrum::sqp::SqpStatus;
-use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
+use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 /// The controllers a closed loop can run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -15,6 +15,10 @@ pub enum ControllerKind {
     /// Shrinking-horizon nominal time-optimal MPC: (7) re-solved from the
     /// measured state at every piece, its plan applied open loop between.
     Nominal,
+    /// Shrinking-horizon robust tube MPC: a tube re-planned from the
+    /// measured state (Q = εI there) at every piece, used if it passes on
+    /// its own tube; its law µ = v_ref + K(x − q(t)) applied between.
+    Robust,
     /// The robust tube's feedback law µ = v_ref + K(x − q(t)), never
     /// re-solved (the tube by the zero-order scheme, as `vitrum robust`).
     Tube,
@@ -25,6 +29,7 @@ impl ControllerKind {
     pub fn name(self) -> &'static str {
         match self {
             ControllerKind::Nominal => "nominal",
+            ControllerKind::Robust => "robust",
             ControllerKind::Tube => "tube",
         }
     }
@@ -34,6 +39,8 @@ impl ControllerKind {
 pub enum AnyController<'m, M: Model> {
     /// See [`ControllerKind::Nominal`].
     Nominal(Box<NominalMpc<'m, M>>),
+    /// See [`ControllerKind::Robust`].
+    Robust(Box<RobustMpc<'m, M>>),
     /// See [`ControllerKind::Tube`].
     Tube(TubeLaw),
 }
@@ -43,6 +50,7 @@ impl<M: Model> Clone for AnyController<'_, M> {
     fn clone(&self) -> Self {
         match self {
             AnyController::Nominal(c) => AnyController::Nominal(Box::new(c.as_ref().clone())),
+            AnyController::Robust(c) => AnyController::Robust(Box::new(c.as_ref().clone())),
             AnyController::Tube(c) => AnyController::Tube(c.clone()),
         }
     }
@@ -52,6 +60,7 @@ impl<M: Model> Controller for AnyController<'_, M> {
     fn decide(&mut self, t: f64, s: &[f64]) -> Decision {
         match self {
             AnyController::Nominal(c) => c.decide(t, s),
+            AnyController::Robust(c) => c.decide(t, s),
             AnyController::Tube(c) => c.decide(t, s),
         }
     }
@@ -79,25 +88,12 @@ pub fn build<'m, M: Model + Sync>(
     let clock = Instant::now();
     let (controller, step) = match kind {
         ControllerKind::Nominal => {
-            eprintln!("the first nominal plan …");
-            let first = solve_nominal(model, spec.clone(), None, &settings.sqp, 1, |_| {});
-            if first.status != SqpStatus::Solved {
-                return Err(format!("the first nominal plan failed: {}", first.message));
-            }
-            let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
-            let mpc = NominalMpc::new(model, spec, &settings.sqp, &first);
-            (AnyController::Nominal(Box::new(mpc)), step)
+            let first = first_nominal(model, spec, settings)?;
+            nominal_controller(model, spec, settings, &first)
         }
-        ControllerKind::Tube => {
-            eprintln!("the robust tube (zero-order scheme, about a minute) …");
-            let solved = solve_zero_order(model, spec, settings, |_| {});
-            let tube = match (&solved.status, &solved.tube) {
-                (ZeroOrderStatus::Solved, Some(tube)) => tube,
-                _ => return Err(format!("the robust tube failed: {}", solved.message)),
-            };
-            let law = TubeLaw::new(tube, &solved.law, spec.steps_per_piece)
-                .ok_or("the tube has a Q that is not positive definite")?;
-            (AnyController::Tube(law), tube.t[1] - tube.t[0])
+        ControllerKind::Robust | ControllerKind::Tube => {
+            let first = first_tube(model, spec, settings)?;
+            tube_controller(kind, model, spec, settings, &first)?
         }
     };
     Ok(Built {
@@ -105,4 +101,70 @@ pub fn build<'m, M: Model + Sync>(
         plan_seconds: clock.elapsed().as_secs_f64(),
         step,
     })
+}
+
+/// The nominal MPC's first plan: the nominal optimum, or why there is none.
+pub fn first_nominal<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+) -> Result<NominalSolution, String> {
+    eprintln!("the first nominal plan …");
+    let first = solve_nominal(model, spec.clone(), None, &settings.sqp, 1, |_| {});
+    if first.status != SqpStatus::Solved {
+        return Err(format!("the first nominal plan failed: {}", first.message));
+    }
+    Ok(first)
+}
+
+/// The robust controllers' first plan: the zero-order tube, or why there is
+/// none.
+pub fn first_tube<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+) -> Result<ZeroOrder, String> {
+    eprintln!("the robust tube (zero-order scheme, about a minute) …");
+    let solved = solve_zero_order(model, spec, settings, |_| {});
+    match (&solved.status, &solved.tube) {
+        (ZeroOrderStatus::Solved, Some(_)) => Ok(solved),
+        _ => Err(format!("the robust tube failed: {}", solved.message)),
+    }
+}
+
+/// The nominal MPC from its first plan, and that plan's RK4 step (s).
+pub fn nominal_controller<'m, M: Model>(
+    model: &'m M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    first: &NominalSolution,
+) -> (AnyController<'m, M>, f64) {
+    let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
+    let mpc = NominalMpc::new(model, spec, &settings.sqp, first);
+    (AnyController::Nominal(Box::new(mpc)), step)
+}
+
+/// The robust MPC or the tube law (`kind`) from a solved tube, and the
+/// tube's RK4 step (s).
+pub fn tube_controller<'m, M: Model>(
+    kind: ControllerKind,
+    model: &'m M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    first: &ZeroOrder,
+) -> Result<(AnyController<'m, M>, f64), String> {
+    let tube = first.tube.as_ref().ok_or("the robust solve made no tube")?;
+    let step = tube.t[1] - tube.t[0];
+    let invalid = "the tube has a Q that is not positive definite";
+    let controller = match kind {
+        ControllerKind::Robust => {
+            let mpc = RobustMpc::new(model, spec, settings, first).ok_or(invalid)?;
+            AnyController::Robust(Box::new(mpc))
+        }
+        ControllerKind::Tube => AnyController::Tube(
+            TubeLaw::new(tube, &first.law, spec.steps_per_piece).ok_or(invalid)?,
+        ),
+        ControllerKind::Nominal => return Err("the nominal MPC starts from a nominal plan".into()),
+    };
+    Ok((controller, step))
 }

@@ -5,10 +5,13 @@
 //! tube is the ellipsoidal bound of the linear system's reachable set: the
 //! robust T must exceed the nominal one, grow with W, and the Monte Carlo of
 //! its law must stay in the tube and within every bound; the robust OCP
-//! (14) started from it must do better and keep its own tube.
+//! (14) started from it must do better and keep its own tube; the robust
+//! MPC, re-planning tubes from the measured states, must keep every one of
+//! them and arrive no later than the first tube's law.
 
 mod common;
 
+use vitrum::closed_loop::{ClosedLoop, Noise, RobustMpc, Summary, TubeLaw};
 use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
@@ -141,6 +144,80 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
     let verdict = done.verdict.expect("a tube");
     assert!(verdict.passes(), "{verdict:?}");
     assert_the_law_keeps_its_tube(&model, done.tube.as_ref().unwrap(), &done.law, &s, 6);
+}
+
+/// The robust MPC from the zero-order tube: without noise every re-plan
+/// starts a smaller tube (Q = εI at the measured state) and is used, so it
+/// arrives earlier than the first tube's law (by 0.6 %, a third of the
+/// tube's price over the nominal optimum); under every kind of noise, in
+/// 100 runs, no run leaves the tube it is in or violates a bound, no run
+/// arrives later than the first tube, and the median run arrives earlier
+/// (most re-plans under noise are not used: from a state the noise has
+/// pushed off the centre, the new centre's optimum arrives later than the
+/// old law, which only has to bring the state into Q_T).
+#[test]
+fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
+    let model = PointMass::default();
+    let s = settings(1e-3);
+    let first = solve_zero_order(&model, &spec(), &s, |_| {});
+    assert_eq!(first.status, ZeroOrderStatus::Solved, "{}", first.message);
+    let tube = first.tube.as_ref().unwrap();
+    let mpc = RobustMpc::new(&model, &spec(), &s, &first).expect("a solved tube");
+    let period = tube.t[1] - tube.t[0];
+    let spec = spec();
+    let plant = ClosedLoop::new(&model, &spec, &s.disturbance, s.substeps, period).unwrap();
+
+    let quiet = plant.run(&mut mpc.clone(), Noise::Zero, &mut common::rng(0));
+    let open = TubeLaw::new(tube, &first.law, spec.steps_per_piece).unwrap();
+    eprintln!(
+        "noise-free: T {} against the tube law's {}, {} re-plans ({} failed): {:?}",
+        quiet.arrival,
+        open.arrival(),
+        quiet.replans,
+        quiet.failed_replans,
+        quiet.messages
+    );
+    assert!(
+        quiet.error.is_none() && quiet.violations.worst() <= 0.0,
+        "{quiet:?}"
+    );
+    assert!(quiet.excursion.is_some_and(|e| e <= 1.0), "{quiet:?}");
+    assert!(quiet.replans >= 2 && quiet.failed_replans == 0, "{quiet:?}");
+    let nominal = solve_nominal(
+        &model,
+        spec.clone(),
+        None,
+        &SqpSettings::default(),
+        1,
+        |_| {},
+    );
+    assert!(
+        nominal.time < quiet.arrival && quiet.arrival < 0.997 * open.arrival(),
+        "the re-planned tubes must gain time, not beat the nominal optimum: {} against {} (nominal {})",
+        quiet.arrival,
+        open.arrival(),
+        nominal.time
+    );
+
+    let runs = common::campaign_of(&model, &spec, &mpc, period, &s, 100, 11);
+    let summary = Summary::of(&runs);
+    eprintln!("{summary:?}");
+    assert!(
+        summary.tube_escapes == 0 && summary.violating_runs == 0 && summary.failed_runs == 0,
+        "{summary:?}"
+    );
+    assert!(
+        summary.replans >= summary.runs && summary.arrival[1] < 0.995 * open.arrival(),
+        "the re-plans must gain time under noise too: {summary:?}"
+    );
+    assert!(
+        summary.arrival[2] <= open.arrival() * (1.0 + 1e-12),
+        "a run arrived after the first tube: {summary:?}"
+    );
+    assert!(
+        summary.max_excursion > Some(0.05),
+        "the tubes are far larger than any run: {summary:?}"
+    );
 }
 
 /// 70 Monte Carlo runs of `law` (seed `seed`) stay in `tube` and within

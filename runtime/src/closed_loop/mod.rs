@@ -11,7 +11,9 @@
 //!
 //! The controllers: [`TubeLaw`] applies a solved tube's law and never
 //! re-plans; [`NominalMpc`] re-solves the nominal OCP (7) from the measured
-//! state at every interval, on the remaining intervals (a shrinking horizon).
+//! state at every interval, on the remaining intervals (a shrinking horizon);
+//! [`RobustMpc`] re-plans a verified tube from the measured state in the
+//! same way and keeps the old one, still valid, when the new one fails.
 //! [`campaign`] runs one of them many times in parallel ([`Summary`]);
 //! [`Stream`] answers measurements of a real control loop.
 
@@ -20,6 +22,8 @@ mod law;
 mod noise;
 mod nominal_mpc;
 mod plant;
+mod replan;
+mod robust_mpc;
 mod stream;
 mod tube_law;
 
@@ -28,5 +32,7 @@ pub use law::{Controller, Decision, Law};
 pub use noise::{Disturbance, Noise};
 pub use nominal_mpc::NominalMpc;
 pub use plant::{ClosedLoop, Run, Violations};
+pub use replan::FEASIBLE_VIOLATION;
+pub use robust_mpc::RobustMpc;
 pub use stream::{Answer, Stream};
 pub use tube_law::TubeLaw;

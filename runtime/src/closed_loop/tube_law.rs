@@ -44,6 +44,11 @@ impl TubeLaw {
         Some(TubeLaw { laws })
     }
 
+    /// The law of piece k.
+    pub(super) fn piece(&self, k: usize) -> &Law {
+        &self.laws[k]
+    }
+
     /// The tube's end time (s).
     pub fn arrival(&self) -> f64 {
         self.laws.last().map_or(0.0, |l| l.end)

@@ -100,7 +100,7 @@ pub fn refine<M: Model>(
         let (law, rates) = nlp.law(&result.x);
         let time = result.x[nlp.t()];
         let s0 = &result.x[nlp.x(0)..nlp.x(0) + M::NS];
-        let checked = verify(model, spec, settings, s0, time, &law, &rates);
+        let checked = verify(model, spec, settings, s0, time, &law, Some(rates.clone()));
         let entry = OmegaIteration {
             iteration,
             time,

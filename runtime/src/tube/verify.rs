@@ -43,7 +43,7 @@ impl Verdict {
     }
 }
 
-/// The tube of `law` (λ, κ per piece: `rates`) from `E(s0, Q(0))` over
+/// The tube of `law` (λ, κ per piece: `rates`, or by the trace rule) from `E(s0, Q(0))` over
 /// `time`, and its verdict; or why there is no tube (it diverges, or the
 /// bounder fails on it).
 pub fn verify<M: Model>(
@@ -53,9 +53,9 @@ pub fn verify<M: Model>(
     s0: &[f64],
     time: f64,
     law: &[FeedbackPiece],
-    rates: &[(f64, f64)],
+    rates: Option<Vec<(f64, f64)>>,
 ) -> Result<(Tube, Verdict), String> {
-    let tube = tube_of(model, spec, settings, s0, time, law, Some(rates.to_vec()))?;
+    let tube = tube_of(model, spec, settings, s0, time, law, rates)?;
     let needed = tube_backoffs(model, spec, &tube, law);
     let v_ref: Vec<Vec<f64>> = law.iter().map(|piece| piece.v_ref.clone()).collect();
     let verdict = Verdict {

@@ -170,7 +170,14 @@ pub fn solve_zero_order<M: Model>(
             );
             return end(status, message, iterations, nominal, Vec::new(), None);
         }
-        let law = feedback_law(model, spec, &nominal, &settings.lqr);
+        let law = feedback_law(
+            model,
+            spec,
+            &nominal.fine.s,
+            &nominal.node_v,
+            nominal.time,
+            &settings.lqr,
+        );
         let s0 = &nominal.fine.s[0];
         let tube = match tube_of(model, spec, settings, s0, nominal.time, &law, None) {
             Ok(tube) => tube,
@@ -267,19 +274,21 @@ pub fn solve_zero_order<M: Model>(
     unreachable!("the loop returns at its last iteration")
 }
 
-/// The LQR law along a nominal optimum: its controls with the gains.
-fn feedback_law<M: Model>(
+/// The LQR law along a trajectory sampled after every RK4 step
+/// (`samples`, over final time `time`) under the controls `v` (per piece):
+/// those controls with the gains.
+pub(crate) fn feedback_law<M: Model>(
     model: &M,
     spec: &OcpSpec,
-    nominal: &NominalSolution,
+    samples: &[Vec<f64>],
+    v: &[Vec<f64>],
+    time: f64,
     weights: &LqrWeights,
 ) -> Vec<FeedbackPiece> {
     let steps = spec.steps_per_piece;
-    let dt = nominal.time / (spec.pieces * steps) as f64;
-    let gains = lqr_gains(model, &nominal.fine.s, dt, steps, weights);
-    nominal
-        .node_v
-        .iter()
+    let dt = time / (spec.pieces * steps) as f64;
+    let gains = lqr_gains(model, samples, dt, steps, weights);
+    v.iter()
         .zip(gains)
         .map(|(v, gain)| FeedbackPiece {
             v_ref: v.clone(),

@@ -133,9 +133,37 @@ pub fn tube_law_campaign<M: vitrum::Model + Sync>(
     runs: usize,
     seed: u64,
 ) -> vitrum::closed_loop::Summary {
-    use vitrum::closed_loop::{ClosedLoop, Noise, Summary, TubeLaw, campaign};
+    use vitrum::closed_loop::{Summary, TubeLaw};
     let controller = TubeLaw::new(tube, law, spec.steps_per_piece).expect("a valid tube");
     let period = tube.t[1] - tube.t[0];
+    Summary::of(&campaign_of(
+        model,
+        spec,
+        &controller,
+        period,
+        settings,
+        runs,
+        seed,
+    ))
+}
+
+/// `runs` closed-loop runs of `controller` on the plant of `model` under
+/// `W = E(0, settings.disturbance)`, as [`tube_law_campaign`]; the noise
+/// switches in units of `period` (s).
+pub fn campaign_of<M, C>(
+    model: &M,
+    spec: &vitrum::ocp::OcpSpec,
+    controller: &C,
+    period: f64,
+    settings: &vitrum::tube::zero_order::ZeroOrderSettings,
+    runs: usize,
+    seed: u64,
+) -> Vec<vitrum::closed_loop::Run>
+where
+    M: vitrum::Model + Sync,
+    C: vitrum::closed_loop::Controller + Clone + Sync,
+{
+    use vitrum::closed_loop::{ClosedLoop, Noise, campaign};
     let plant = ClosedLoop::new(
         model,
         spec,
@@ -144,12 +172,5 @@ pub fn tube_law_campaign<M: vitrum::Model + Sync>(
         period,
     )
     .expect("Q_w positive definite, s₀ given");
-    Summary::of(&campaign(
-        &plant,
-        &controller,
-        &Noise::MIXED,
-        runs,
-        seed,
-        |_| {},
-    ))
+    campaign(&plant, controller, &Noise::MIXED, runs, seed, |_| {})
 }

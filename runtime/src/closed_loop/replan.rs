@@ -1,0 +1,161 @@
+//! The shrinking-horizon re-solve shared by the MPCs: the OCP (7), possibly
+//! tightened by a tube's backoffs, solved again from a measured state on
+//! the pieces a plan has left, warm-started at the plan's tail.
+//!
+//! Without noise that tail is already a KKT point of the new problem: (7)'s
+//! objective depends on T alone, so its stationarity conditions in s and v
+//! are homogeneous in the multipliers, and the tail's multipliers, scaled
+//! to meet the one in T ([`MultipleShooting::warm_start_multipliers`]),
+//! satisfy them. The re-solve starts from that tail and those multipliers,
+//! so its first step already has the exact Hessian.
+//!
+//! A re-solve runs at most [`REPLAN_ITERATIONS`] SQP iterations, with the
+//! feasibility tolerance [`FEASIBLE_VIOLATION`] ([`replan_settings`]). Its
+//! last iterate makes a plan if it is feasible, whether or not it is a KKT
+//! point: a feasible plan from the measured state is a better control than
+//! the old plan, made for another state.
+
+use super::Decision;
+use crate::Model;
+use crate::ocp::{Backoffs, Guess, MultipleShooting, NominalSolution, OcpSpec};
+use crate::sqp::{self, SqpSettings, SqpStatus};
+use std::time::Instant;
+
+/// Largest constraint violation of a re-solve's last iterate that still
+/// makes a plan (the RK4 model itself is not more accurate).
+pub const FEASIBLE_VIOLATION: f64 = 1e-6;
+/// The re-solves' iteration limit (the plant does not wait).
+const REPLAN_ITERATIONS: usize = 30;
+
+/// The settings of a re-solve: `settings` with the limits above.
+pub(super) fn replan_settings(settings: &SqpSettings) -> SqpSettings {
+    SqpSettings {
+        feasibility_tolerance: FEASIBLE_VIOLATION,
+        max_iterations: REPLAN_ITERATIONS,
+        ..settings.clone()
+    }
+}
+
+/// A plan: node states, controls and duration from a start time, and the
+/// multipliers of the problem it solved (N pieces).
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Plan {
+    pub start: f64,
+    pub s: Vec<Vec<f64>>,
+    pub v: Vec<Vec<f64>>,
+    pub time: f64,
+    pub multipliers: Vec<f64>,
+}
+
+impl Plan {
+    /// The plan of a solution, from time 0.
+    pub fn of(solution: &NominalSolution) -> Plan {
+        Plan {
+            start: 0.0,
+            s: solution.node_s.clone(),
+            v: solution.node_v.clone(),
+            time: solution.time,
+            multipliers: solution.multipliers.clone(),
+        }
+    }
+
+    pub fn pieces(&self) -> usize {
+        self.v.len()
+    }
+
+    /// The end of piece k (s, since the maneuver started).
+    pub fn piece_end(&self, k: usize) -> f64 {
+        self.start + self.time * (k + 1) as f64 / self.pieces() as f64
+    }
+
+    /// The plan's arrival time (s, since the maneuver started).
+    pub fn arrival(&self) -> f64 {
+        self.start + self.time
+    }
+
+    /// `spec` (the first plan's problem, without backoffs) on this plan's
+    /// pieces `next..` from state s, tightened by `backoffs` if given (made
+    /// for those pieces).
+    pub fn tail_spec(
+        &self,
+        spec: &OcpSpec,
+        next: usize,
+        s: &[f64],
+        backoffs: Option<Backoffs>,
+    ) -> OcpSpec {
+        let left = self.pieces() - next;
+        let (lo, hi) = spec.time;
+        OcpSpec {
+            initial: s.iter().map(|&x| Some(x)).collect(),
+            pieces: left,
+            time: (lo * left as f64 / spec.pieces as f64, hi),
+            initial_time: self.time * left as f64 / self.pieces() as f64,
+            backoffs,
+            ..spec.clone()
+        }
+    }
+}
+
+/// Re-solves `tail` (a [`Plan::tail_spec`] of `plan` from state s at its
+/// piece `next`) at time t: the new plan and how its solve ended, or why it
+/// makes none. `spec` is the problem `plan` solved.
+pub(super) fn resolve<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    plan: &Plan,
+    next: usize,
+    t: f64,
+    tail: OcpSpec,
+    settings: &SqpSettings,
+) -> Result<(SqpStatus, Plan), (SqpStatus, String)> {
+    let mut nodes = vec![tail.initial.iter().map(|x| x.unwrap_or(0.0)).collect()];
+    nodes.extend_from_slice(&plan.s[next + 1..]);
+    let time = tail.initial_time.clamp(tail.time.0, tail.time.1);
+    let guess = Guess::new(&tail, M::NS, M::NQ, nodes, plan.v[next..].to_vec(), time)
+        .map_err(|e| (SqpStatus::NumericalError, format!("the warm start: {e}")))?;
+    // The old plan's problem, to carry its multipliers over.
+    let old = plan.tail_spec(spec, 0, &plan.s[0], None);
+    let multipliers = MultipleShooting::new(model, old).tail_multipliers(&plan.multipliers, next);
+    let mut nlp = MultipleShooting::new(model, tail);
+    nlp.warm_start(guess);
+    nlp.warm_start_multipliers(&multipliers);
+    let result = sqp::solve(&mut nlp, settings, |_| {});
+    if result.constraint_violation > FEASIBLE_VIOLATION {
+        return Err((result.status, result.message));
+    }
+    let (s, v, time) = nlp.unpack(&result.x);
+    Ok((
+        result.status,
+        Plan {
+            start: t,
+            s,
+            v,
+            time,
+            multipliers: result.multipliers,
+        },
+    ))
+}
+
+/// Runs a re-plan at time t and records it in `decision` (its wall time,
+/// status, and why it made no plan); the new plan, if any.
+pub(super) fn timed<P>(
+    decision: &mut Decision,
+    t: f64,
+    replan: impl FnOnce() -> Result<(SqpStatus, P), (SqpStatus, String)>,
+) -> Option<P> {
+    let clock = Instant::now();
+    let outcome = replan();
+    decision.solve_seconds = clock.elapsed().as_secs_f64();
+    match outcome {
+        Ok((status, plan)) => {
+            decision.status = Some(status);
+            decision.replanned = true;
+            Some(plan)
+        }
+        Err((status, message)) => {
+            decision.status = Some(status);
+            decision.message = format!("re-plan at t = {t:.6} s kept the last plan: {message}");
+            None
+        }
+    }
+}

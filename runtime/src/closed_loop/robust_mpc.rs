@@ -1,0 +1,272 @@
+//! Shrinking-horizon robust tube MPC.
+//!
+//! The plan is a tube of Theorem 1 with its law µ = v_ref + K(x − q(t)),
+//! which keeps every state that starts in the tube inside it and every
+//! constraint met, whatever w(t) ∈ W does. At the start of piece k the
+//! measured state is therefore in the tube, and the MPC tries to do better
+//! from there: it re-plans on the N − k pieces left from a tube that starts
+//! at the measured state with `Q = εI`, far smaller than the old tube's
+//! cross-section, so its constraints need smaller backoffs and T can drop.
+//!
+//! A re-plan is a few steps of the zero-order scheme
+//! ([`crate::tube::zero_order`]), warm-started: the nominal OCP on the
+//! pieces left, tightened by the old tube's backoffs (times `1 + margin`)
+//! and solved from the old plan's tail ([`super::replan`]); the LQR law
+//! along its optimum; that law's own tube from `E(x, εI)`, with Ω bounded
+//! on it ([`crate::tube::verify`]); then the same again, tightened by that
+//! smaller tube. A new plan replaces the old one only if it
+//! passes on its own tube (every tightened constraint, `Q(T) ⪯ Q_T`, the
+//! containment) and arrives no later; otherwise the old plan, still valid,
+//! goes on and the decision says why. So every law applied is one of a
+//! verified tube that contains the state, and the closed loop keeps the
+//! guarantee of the first tube while it can only gain time.
+
+use super::replan::{Plan, replan_settings, resolve, timed};
+use super::{Controller, Decision, TubeLaw};
+use crate::Model;
+use crate::ocp::{Backoffs, OcpSpec, resimulate};
+use crate::rk4::Rk4;
+use crate::sqp::SqpStatus;
+use crate::tube::propagate::{FeedbackPiece, Tube};
+use crate::tube::verify::{Verdict, verify};
+use crate::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus};
+use crate::tube::zero_order::{feedback_law, tube_backoffs};
+
+/// A verified plan: its centre's nodes, its law on each piece and the
+/// backoffs its tube needs at every sample.
+#[derive(Clone, Debug)]
+struct TubePlan {
+    centre: Plan,
+    laws: TubeLaw,
+    backoffs: Backoffs,
+}
+
+impl TubePlan {
+    /// The plan of `tube` (times from `start`) around `centre`.
+    fn new<M: Model>(
+        model: &M,
+        spec: &OcpSpec,
+        centre: Plan,
+        mut tube: Tube,
+        law: &[FeedbackPiece],
+    ) -> Option<TubePlan> {
+        let backoffs = tube_backoffs(model, spec, &tube, law);
+        tube.t.iter_mut().for_each(|t| *t += centre.start);
+        let laws = TubeLaw::new(&tube, law, spec.steps_per_piece)?;
+        Some(TubePlan {
+            centre,
+            laws,
+            backoffs,
+        })
+    }
+
+    /// The backoffs of pieces `next..`, times `factor`.
+    fn tail_backoffs(&self, next: usize, steps: usize, factor: f64) -> Backoffs {
+        let scaled = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            rows.iter()
+                .map(|r| r.iter().map(|v| v * factor).collect())
+                .collect()
+        };
+        Backoffs {
+            pieces: scaled(&self.backoffs.pieces[next * steps..]),
+            states: scaled(&self.backoffs.states[next * steps..]),
+            inputs: scaled(&self.backoffs.inputs[next..]),
+        }
+    }
+}
+
+/// The robust tube MPC of one maneuver (clone it for another run).
+pub struct RobustMpc<'m, M: Model> {
+    model: &'m M,
+    spec: OcpSpec,
+    settings: ZeroOrderSettings,
+    plan: TubePlan,
+    /// The plan's next piece.
+    next: usize,
+    /// Pieces applied since the last re-plan.
+    since: usize,
+    /// Fewest pieces left on which a re-plan is tried.
+    pub min_pieces: usize,
+    /// Re-plan every this many pieces (≥ 1).
+    pub replan_every: usize,
+    /// Zero-order steps per re-plan (≥ 1; [`Self::replan`]).
+    pub iterations: usize,
+}
+
+// Not derived: that would ask `M: Clone`, and the model is borrowed.
+impl<M: Model> Clone for RobustMpc<'_, M> {
+    fn clone(&self) -> Self {
+        RobustMpc {
+            model: self.model,
+            spec: self.spec.clone(),
+            settings: self.settings.clone(),
+            plan: self.plan.clone(),
+            ..*self
+        }
+    }
+}
+
+impl<'m, M: Model> RobustMpc<'m, M> {
+    /// The MPC of `spec` starting from its solved zero-order tube `first`
+    /// (`settings` are that solve's: the re-plans use its bounder, LQR
+    /// weights, margin and `Q(0)`, and its SQP settings with the limits of
+    /// [`super::replan`]); `None` unless `first` is solved with a tube.
+    /// `min_pieces` defaults to ⌈(NS − 1)/NQ⌉, as for the nominal MPC.
+    pub fn new(
+        model: &'m M,
+        spec: &OcpSpec,
+        settings: &ZeroOrderSettings,
+        first: &ZeroOrder,
+    ) -> Option<Self> {
+        let tube = match (first.status, &first.tube) {
+            (ZeroOrderStatus::Solved, Some(tube)) => tube.clone(),
+            _ => return None,
+        };
+        let spec = OcpSpec {
+            backoffs: None,
+            ..spec.clone()
+        };
+        let plan = TubePlan::new(model, &spec, Plan::of(&first.nominal), tube, &first.law)?;
+        Some(RobustMpc {
+            model,
+            spec,
+            settings: ZeroOrderSettings {
+                sqp: replan_settings(&settings.sqp),
+                ..settings.clone()
+            },
+            plan,
+            next: 0,
+            since: 0,
+            min_pieces: (M::NS - 1).div_ceil(M::NQ),
+            replan_every: 1,
+            iterations: 2,
+        })
+    }
+
+    /// A verified plan from state x at time t on the pieces left that
+    /// arrives no later than the current one, and how its nominal solve
+    /// ended; or why there is none. Runs up to [`Self::iterations`]
+    /// zero-order steps: the first tightened by the current tube's
+    /// backoffs, each next by the tube of the one before.
+    fn replan(&self, t: f64, x: &[f64]) -> Result<(SqpStatus, TubePlan), (SqpStatus, String)> {
+        let steps = self.spec.steps_per_piece;
+        let factor = 1.0 + self.settings.margin;
+        let mut best: Option<(SqpStatus, TubePlan)> = None;
+        let mut why = None;
+        let (mut from, mut next) = (&self.plan, self.next);
+        let mut last;
+        for _ in 0..self.iterations.max(1) {
+            let backoffs = from.tail_backoffs(next, steps, factor);
+            let (status, plan, verdict) = match self.step(t, x, &from.centre, next, backoffs) {
+                Ok(step) => step,
+                Err(e) => return best.ok_or(e),
+            };
+            let arrival = best
+                .as_ref()
+                .map_or(self.plan.centre.arrival(), |(_, b)| b.centre.arrival());
+            if !verdict.passes() {
+                why = Some((
+                    status,
+                    format!(
+                        "its law fails on its own tube: check {:.2e}, Q(T)/Q_T {:.3}, containment {:.3}",
+                        verdict.check, verdict.terminal, verdict.containment
+                    ),
+                ));
+            } else if plan.centre.arrival() > arrival {
+                why = Some((
+                    status,
+                    format!(
+                        "its tightened optimum arrives at {:.6} s, after {:.6} s",
+                        plan.centre.arrival(),
+                        arrival
+                    ),
+                ));
+            } else {
+                best = Some((status, plan.clone()));
+            }
+            last = plan;
+            (from, next) = (&last, 0);
+        }
+        best.ok_or_else(|| why.expect("one step ran"))
+    }
+
+    /// One zero-order step from state x at time t: the OCP on the pieces
+    /// `next..` of `from` tightened by `backoffs`, solved from `from`'s
+    /// tail; the LQR law along its optimum; that law's tube from
+    /// `E(x, εI)` and its verdict.
+    fn step(
+        &self,
+        t: f64,
+        x: &[f64],
+        from: &Plan,
+        next: usize,
+        backoffs: Backoffs,
+    ) -> Result<(SqpStatus, TubePlan, Verdict), (SqpStatus, String)> {
+        let steps = self.spec.steps_per_piece;
+        let tail = from.tail_spec(&self.spec, next, x, Some(backoffs));
+        let settings = &self.settings;
+        let (status, centre) = resolve(
+            self.model,
+            &self.spec,
+            from,
+            next,
+            t,
+            tail.clone(),
+            &settings.sqp,
+        )?;
+        let keep = |message: String| (status, message);
+        let rk4 = Rk4 {
+            steps,
+            h: 1.0 / (centre.pieces() * steps) as f64,
+        };
+        let samples = resimulate(self.model, &rk4, x, &centre.v, centre.time).s;
+        let law = feedback_law(
+            self.model,
+            &tail,
+            &samples,
+            &centre.v,
+            centre.time,
+            &settings.lqr,
+        );
+        let (tube, verdict) =
+            verify(self.model, &tail, settings, x, centre.time, &law, None).map_err(keep)?;
+        let plan = TubePlan::new(self.model, &tail, centre, tube, &law)
+            .ok_or_else(|| keep("its tube has a Q that is not positive definite".into()))?;
+        Ok((status, plan, verdict))
+    }
+}
+
+impl<M: Model> Controller for RobustMpc<'_, M> {
+    fn decide(&mut self, t: f64, s: &[f64]) -> Decision {
+        let pieces = self.plan.centre.pieces();
+        let mut decision = Decision {
+            law: self.plan.laws.piece(self.next.min(pieces - 1)).clone(),
+            replanned: false,
+            status: None,
+            message: String::new(),
+            solve_seconds: 0.0,
+            arrival: self.plan.centre.arrival(),
+        };
+        if self.next == pieces {
+            // Past the arrival: nothing left to follow.
+            decision.law.start = t;
+            decision.law.end = t;
+            return decision;
+        }
+        // The first plan was made from s₀ itself.
+        let due = t > self.plan.centre.start && self.since >= self.replan_every;
+        if due && pieces - self.next >= self.min_pieces {
+            let replanned = timed(&mut decision, t, || self.replan(t, s));
+            self.since = 0;
+            if let Some(plan) = replanned {
+                self.plan = plan;
+                self.next = 0;
+                decision.arrival = self.plan.centre.arrival();
+            }
+        }
+        decision.law = self.plan.laws.piece(self.next).clone();
+        self.next += 1;
+        self.since += 1;
+        decision
+    }
+}
