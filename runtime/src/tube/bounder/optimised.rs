@@ -157,25 +157,32 @@ impl<'a, G: SmoothMap> Remainder<'a, G> {
         }
     }
 
-    /// `φ(ν) = σ rᵢ(Lν)` and its gradient in ν.
-    fn eval(&mut self, i: usize, sign: f64, nu: &[f64]) -> (f64, Vec<f64>) {
+    /// `φ(ν) = σ rᵢ(Lν)`, leaving the point `Lν` in `self.z`.
+    fn phi(&mut self, i: usize, sign: f64, nu: &[f64]) -> f64 {
         let n = self.domain.dim();
         self.domain.point(nu, &mut self.z);
         self.g.value(&self.z, &mut self.value);
-        self.g.jacobian(&self.z, &mut self.jacobian);
         let j0 = &self.jacobian0[i * n..][..n];
         let linear: f64 = (0..n)
             .map(|k| j0[k] * (self.z[k] - self.domain.centre[k]))
             .sum();
-        let phi = sign * (self.value[i] - self.value0[i] - linear);
+        sign * (self.value[i] - self.value0[i] - linear)
+    }
+
+    /// The gradient of φ in ν at the point of the last [`Self::phi`]. The
+    /// Jacobian costs several values, so the ascent asks for it only at
+    /// the points it accepts.
+    fn gradient(&mut self, i: usize, sign: f64) -> Vec<f64> {
+        let n = self.domain.dim();
+        self.g.jacobian(&self.z, &mut self.jacobian);
+        let j0 = &self.jacobian0[i * n..][..n];
         let dj: Vec<f64> = (0..n)
             .map(|k| sign * (self.jacobian[i * n + k] - j0[k]))
             .collect();
         let l = &self.domain.factor;
-        let grad = (0..n)
+        (0..n)
             .map(|a| (a..n).map(|k| l[(k, a)] * dj[k]).sum())
-            .collect();
-        (phi, grad)
+            .collect()
     }
 
     /// Projected gradient ascent of `φ` from `nu`, with initial step `step`
@@ -190,22 +197,24 @@ impl<'a, G: SmoothMap> Remainder<'a, G> {
         mut step: f64,
         iterations: usize,
     ) -> f64 {
-        let (mut phi, mut grad) = self.eval(i, sign, &nu);
+        let mut phi = self.phi(i, sign, &nu);
+        let mut grad = self.gradient(i, sign);
         for _ in 0..iterations {
             let mut accepted = None;
             for _ in 0..HALVINGS {
                 let mut trial: Vec<f64> = nu.iter().zip(&grad).map(|(x, g)| x + step * g).collect();
                 self.domain.project(&mut trial);
-                let (p, g) = self.eval(i, sign, &trial);
+                let p = self.phi(i, sign, &trial);
                 if p > phi {
-                    accepted = Some((trial, p, g));
+                    accepted = Some((trial, p));
                     break;
                 }
                 step *= 0.5;
             }
-            let Some((trial, p, g)) = accepted else {
+            let Some((trial, p)) = accepted else {
                 break;
             };
+            let g = self.gradient(i, sign);
             let moved = trial
                 .iter()
                 .zip(&nu)
