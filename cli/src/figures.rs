@@ -36,6 +36,17 @@ pub struct Level {
     pub series: Option<usize>,
 }
 
+/// Many thin curves of one kind (e.g. closed-loop runs), drawn behind the
+/// series in the faded colour of series `series`, with one legend entry.
+pub struct Bundle {
+    /// Legend text.
+    pub name: String,
+    /// The series whose colour it takes.
+    pub series: usize,
+    /// The curves.
+    pub curves: Vec<Vec<(f64, f64)>>,
+}
+
 /// A figure: curves against time and horizontal lines.
 pub struct Figure {
     /// Title.
@@ -48,6 +59,8 @@ pub struct Figure {
     pub series: Vec<Series>,
     /// The horizontal lines.
     pub levels: Vec<Level>,
+    /// Bundles of thin curves.
+    pub bundles: Vec<Bundle>,
     /// Legend text of the markers (`None`: no legend entry).
     pub marker_label: Option<String>,
 }
@@ -123,6 +136,12 @@ where
             .series
             .iter()
             .flat_map(|s| s.points.iter().chain(&s.markers))
+            .chain(
+                figure
+                    .bundles
+                    .iter()
+                    .flat_map(|b| b.curves.iter().flatten()),
+            )
     };
     let (x0, x1) = range(all().map(|p| p.0), false);
     let (y0, y1) = range(
@@ -160,6 +179,18 @@ where
             line.label(&level.name)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], style));
         }
+    }
+    for bundle in &figure.bundles {
+        let style = COLORS[bundle.series % COLORS.len()]
+            .mix(0.35)
+            .stroke_width(1);
+        for curve in &bundle.curves {
+            chart.draw_series(LineSeries::new(finite(curve), style))?;
+        }
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
+            .label(&bundle.name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
     }
     for (i, series) in figure.series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];

@@ -6,6 +6,8 @@ mod expand;
 mod figures;
 mod mpc;
 mod nominal;
+mod paper;
+mod paper_report;
 mod report;
 mod robust;
 mod scenario_file;
@@ -43,6 +45,9 @@ enum Command {
     /// Run a controller for a real control loop: one JSON measurement per
     /// line on stdin, one JSON control per line on stdout.
     Mpc(mpc::MpcArgs),
+    /// The whole case study: both plans, the three controllers in closed
+    /// loop under noise; write montecarlo.json, the figures and a report.
+    Paper(paper::PaperArgs),
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -58,6 +63,7 @@ fn main() -> ExitCode {
         Command::Robust(args) => robust::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Mpc(args) => mpc::run(&args),
+        Command::Paper(args) => paper::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

@@ -293,7 +293,10 @@ fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> St
 /// The figures `(file stem, figure)`: θ(t) and u(t) against their bounds
 /// (dashed, in each joint's colour), and the constraints' quantities against
 /// theirs.
-fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static str, Figure)> {
+pub(crate) fn figures_of<M: Model>(
+    model: &M,
+    solution: &NominalSolution,
+) -> Vec<(&'static str, Figure)> {
     let nq = M::NQ;
     let fine = &solution.fine;
     let between = &solution.between_nodes;
@@ -317,6 +320,7 @@ fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static 
                 .collect(),
             levels: bound_levels(symbol, bounds),
             marker_label: Some("shooting nodes".into()),
+            bundles: Vec::new(),
         };
     let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0, &between.theta);
     let torque = state("Joint torques u(t)", "u (N·m)", "u", 2 * nq, &between.u);
@@ -394,6 +398,7 @@ fn figures_of<M: Model>(model: &M, solution: &NominalSolution) -> Vec<(&'static 
         series,
         levels,
         marker_label: Some("shooting nodes".into()),
+        bundles: Vec::new(),
     };
     vec![
         ("nominal_theta", theta),

@@ -332,7 +332,11 @@ fn tube_csv<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> String {
 
 /// Fig. 4 (each strain at the tube's centre with its band `± backoff`
 /// against τ) and the joint angles with their tube band.
-fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static str, Figure)> {
+pub(crate) fn figures_of<M: Model>(
+    model: &M,
+    tube: &Tube,
+    b: &Backoffs,
+) -> Vec<(&'static str, Figure)> {
     let (n, nq) = (M::NS, M::NQ);
     let backoff = measure_backoffs::<M>(b);
     let measures: Vec<(Vec<f64>, Vec<f64>)> =
@@ -369,6 +373,7 @@ fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static s
             series: None,
         }],
         marker_label: None,
+        bundles: Vec::new(),
     };
     let mut angles = Vec::new();
     for i in 0..nq {
@@ -383,6 +388,7 @@ fn figures_of<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> Vec<(&'static s
         series: angles,
         levels: Vec::new(),
         marker_label: None,
+        bundles: Vec::new(),
     };
     vec![("robust_sigma", sigma), ("robust_theta", theta)]
 }

@@ -722,3 +722,99 @@ fn mpc_answers_each_line_and_brings_the_arm_to_its_target() {
     assert!(replans >= 2, "{replans} re-plans");
     assert!((0.79..0.82).contains(&t), "arrival {t}");
 }
+
+/// `vitrum paper` on the case study shortened (a target nearer the start,
+/// 4 RK4 steps per piece, 2 tube substeps) with a few runs: montecarlo.json
+/// has exactly the three controllers with the six keys each, the nominal
+/// MPC breaks the glass where the robust MPC and the tube law do not, and
+/// the figures and the report (its HTML with the figures inlined) are
+/// written.
+#[test]
+fn paper_writes_montecarlo_figures_and_report() {
+    let dir = temp_dir("paper");
+    let case_study = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/youbot_glass.toml"
+    ))
+    .unwrap();
+    let short = [
+        (
+            "theta = [1.5707963267948966, 0.0, 1.5707963267948966]",
+            "theta = [0.5, 0.0, 0.8]",
+        ),
+        ("steps_per_piece = 10", "steps_per_piece = 4"),
+        ("substeps = 10 ", "substeps = 2 "),
+    ]
+    .iter()
+    .fold(case_study, |text, (from, to)| {
+        assert!(text.contains(from), "the case study has `{from}`");
+        text.replace(from, to)
+    });
+    let scenario = dir.join("short.toml");
+    std::fs::write(&scenario, short).unwrap();
+    let out = dir.join("out");
+    let (ok, stdout, stderr) = vitrum(&[
+        "paper",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--mpc-runs",
+        "1",
+        "--tube-runs",
+        "7",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("montecarlo.json")).unwrap())
+            .unwrap();
+    let keys = |o: &Value| o.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(keys(&v), ["nominal_mpc", "robust_mpc", "tube_law"]);
+    for c in ["nominal_mpc", "robust_mpc", "tube_law"] {
+        assert_eq!(
+            keys(&v[c]),
+            [
+                "runs",
+                "violating_runs",
+                "tube_escapes",
+                "max_sigma_over_tau",
+                "T_median",
+                "solve_seconds_median"
+            ],
+            "{c}"
+        );
+    }
+    assert_eq!(v["tube_law"]["runs"], 7);
+    assert_eq!(v["nominal_mpc"]["violating_runs"], 1, "{v}");
+    assert!(
+        v["nominal_mpc"]["max_sigma_over_tau"].as_f64().unwrap() > 1.0,
+        "{v}"
+    );
+    for c in ["robust_mpc", "tube_law"] {
+        assert_eq!(
+            (&v[c]["violating_runs"], &v[c]["tube_escapes"]),
+            (&0.into(), &0.into()),
+            "{v}"
+        );
+        assert!(v[c]["max_sigma_over_tau"].as_f64().unwrap() < 1.0, "{v}");
+    }
+    let robust_t = v["robust_mpc"]["T_median"].as_f64().unwrap();
+    let tube_t = v["tube_law"]["T_median"].as_f64().unwrap();
+    assert!(robust_t <= tube_t, "re-plans never arrive later: {v}");
+    for file in [
+        "fig3_sigma.png",
+        "fig3_sigma.svg",
+        "fig4_sigma.png",
+        "fig4_sigma.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{file}: {stdout}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| nominal T* | 0.2135 s |"), "{report}");
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(page.matches("<svg").count(), 2, "both figures inlined");
+    assert!(
+        page.contains("<table>") && !page.contains("fig3_sigma.svg"),
+        "{page}"
+    );
+}

@@ -11,5 +11,5 @@ pub const YOUBOT_GLASS_SCENARIO: &str = include_str!("../youbot_glass.toml");
 
 /// The case study with Table I's literal τ = 45 MPa
 /// (`youbot_glass_table.toml`), under which the strain constraint is
-/// inactive (docs/paper-notes.md).
+/// inactive (docs/reproduction.md).
 pub const YOUBOT_GLASS_TABLE_SCENARIO: &str = include_str!("../youbot_glass_table.toml");
