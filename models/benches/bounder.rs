@@ -8,8 +8,11 @@
 //! Tightness: per acceleration row, the certified bound (without and with
 //! subdivision) and the paper's over the optimised maximiser without margin
 //! (the best lower bound of the supremum at hand), and the same ratios'
-//! range over the eight constraint pieces. Then criterion times one call of
-//! each bounder (dynamics and constraints together) at the middle node.
+//! range over the eight constraint pieces. Then the optimised bounder's
+//! default search against a wider one (more starts and steps) over four
+//! tubes per node: the smallest ratio of their bounds and the time per
+//! call. Then criterion times one call of each bounder (dynamics and
+//! constraints together) at the middle node.
 //!
 //! `cargo bench -p vitrum-models --bench bounder` (about 2 min).
 
@@ -109,12 +112,63 @@ fn tightness(m: &M, tubes: &[(Vec<f64>, Vec<f64>)]) {
     }
 }
 
+/// The default search of the optimised bounder against the wider one
+/// (3 eigenvector and 6 random starts, 60 steps) on `tubes`.
+fn search_width(m: &M, tubes: &[(Vec<f64>, Vec<f64>)]) {
+    let wide = OptimisedSettings {
+        eigen_starts: 3,
+        random_starts: 6,
+        iterations: 60,
+        ..OptimisedSettings::default()
+    };
+    let timed = |settings: OptimisedSettings| {
+        let clock = std::time::Instant::now();
+        let bounds: Vec<Bounds> = tubes
+            .iter()
+            .map(|(q, Q)| {
+                Bounder::Optimised(settings)
+                    .bound(m, q, Q, &QW)
+                    .expect("valid tube")
+            })
+            .collect();
+        (
+            bounds,
+            1e3 * clock.elapsed().as_secs_f64() / tubes.len() as f64,
+        )
+    };
+    let (wide_bounds, wide_ms) = timed(wide);
+    let (bounds, ms) = timed(OptimisedSettings::default());
+    let smallest = bounds
+        .iter()
+        .zip(&wide_bounds)
+        .flat_map(|(a, b)| {
+            let rows = a.row_bounds.iter().zip(&b.row_bounds);
+            rows.chain(a.omega_c.iter().zip(&b.omega_c))
+                .filter(|(_, y)| **y > 0.0)
+                .map(|(x, y)| x / y)
+                .collect::<Vec<_>>()
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "optimised search over {} tubes: default {ms:.1} ms/call, wide {wide_ms:.1} ms/call; smallest bound default/wide {smallest:.6}",
+        tubes.len()
+    );
+}
+
 fn main() {
     let mut m = M::default();
     let nodes = nodes(&mut m);
     let mut r = ChaCha8Rng::seed_from_u64(0xB0_0DE2);
     let tubes: Vec<(Vec<f64>, Vec<f64>)> = nodes.into_iter().map(|q| (q, shape(&mut r))).collect();
     tightness(&m, &tubes);
+    let four: Vec<(Vec<f64>, Vec<f64>)> = (tubes.iter())
+        .flat_map(|(q, _)| {
+            (0..4)
+                .map(|_| (q.clone(), shape(&mut r)))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    search_width(&m, &four);
 
     let mut c = Criterion::default()
         .configure_from_args()

@@ -42,13 +42,16 @@ pub struct OptimisedSettings {
     pub seed: u64,
 }
 
+/// The default search: on the youBot's tubes, more starts and steps
+/// (3 eigenvector and 6 random starts, 60 steps) find the same maxima to
+/// 6 digits at 5 times the cost (`models/benches/bounder.rs`).
 impl Default for OptimisedSettings {
     fn default() -> Self {
         OptimisedSettings {
             margin: 1.1,
-            eigen_starts: 3,
-            random_starts: 6,
-            iterations: 60,
+            eigen_starts: 2,
+            random_starts: 2,
+            iterations: 20,
             seed: 0,
         }
     }
