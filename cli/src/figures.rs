@@ -221,6 +221,132 @@ where
     Ok(())
 }
 
+/// One pose of a model drawn as points: a chain of points joined in order
+/// (the arm) and separate segments (the payload's edges), world frame.
+pub struct Pose {
+    /// Legend text.
+    pub name: String,
+    /// The chain.
+    pub chain: Vec<[f64; 3]>,
+    /// The segments.
+    pub edges: Vec<[[f64; 3]; 2]>,
+}
+
+/// Poses in 3D and in the three coordinate planes, one colour each.
+pub struct PoseFigure {
+    /// Title.
+    pub caption: String,
+    /// The poses.
+    pub poses: Vec<Pose>,
+}
+
+/// Writes `figure` to `dir/stem.png` and `dir/stem.svg`; returns both paths.
+pub fn render_poses(figure: &PoseFigure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
+    ensure_font()?;
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    let fail = |path: &Path, e: Box<dyn Error>| format!("cannot draw `{}`: {e}", path.display());
+    let size = (SIZE.0, SIZE.0);
+    draw_poses(BitMapBackend::new(&png, size).into_drawing_area(), figure)
+        .map_err(|e| fail(&png, e))?;
+    draw_poses(SVGBackend::new(&svg, size).into_drawing_area(), figure)
+        .map_err(|e| fail(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+fn draw_poses<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    figure: &PoseFigure,
+) -> Result<(), Box<dyn Error>>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled(&figure.caption, ("sans-serif", 24))?;
+    let all = || {
+        figure
+            .poses
+            .iter()
+            .flat_map(|p| p.chain.iter().chain(p.edges.iter().flatten()))
+    };
+    // One scale on every axis, so that the projections are not distorted.
+    let ranges: Vec<(f64, f64)> = (0..3).map(|i| range(all().map(|p| p[i]), true)).collect();
+    let half = ranges
+        .iter()
+        .map(|(lo, hi)| 0.5 * (hi - lo))
+        .fold(0.0, f64::max);
+    let axis = |i: usize| {
+        let mid = 0.5 * (ranges[i].0 + ranges[i].1);
+        (mid - half)..(mid + half)
+    };
+    let panels = root.split_evenly((2, 2));
+    let style = |k: usize| COLORS[k % COLORS.len()].stroke_width(2);
+    {
+        let mut chart = ChartBuilder::on(&panels[0])
+            .caption("3D", ("sans-serif", 18))
+            .margin(8)
+            .build_cartesian_3d(axis(0), axis(2), axis(1))?;
+        chart
+            .configure_axes()
+            .label_style(("sans-serif", 12))
+            .draw()?;
+        for (k, pose) in figure.poses.iter().enumerate() {
+            let world = |p: &[f64; 3]| (p[0], p[2], p[1]);
+            chart
+                .draw_series(LineSeries::new(pose.chain.iter().map(world), style(k)))?
+                .label(&pose.name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style(k)));
+            for e in &pose.edges {
+                chart.draw_series(LineSeries::new(e.iter().map(world), style(k)))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    for (panel, (a, b), (xa, xb)) in [
+        (&panels[1], (0, 1), ("x (m)", "y (m)")),
+        (&panels[2], (0, 2), ("x (m)", "z (m)")),
+        (&panels[3], (1, 2), ("y (m)", "z (m)")),
+    ] {
+        let mut chart = ChartBuilder::on(panel)
+            .caption(
+                format!("{xa} – {xb}").replace(" (m)", ""),
+                ("sans-serif", 18),
+            )
+            .margin(8)
+            .x_label_area_size(36)
+            .y_label_area_size(48)
+            .build_cartesian_2d(axis(a), axis(b))?;
+        chart
+            .configure_mesh()
+            .x_desc(xa)
+            .y_desc(xb)
+            .label_style(("sans-serif", 12))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()?;
+        for (k, pose) in figure.poses.iter().enumerate() {
+            let plane = |p: &[f64; 3]| (p[a], p[b]);
+            chart.draw_series(LineSeries::new(pose.chain.iter().map(plane), style(k)))?;
+            chart.draw_series(
+                pose.chain
+                    .iter()
+                    .map(|p| Circle::new(plane(p), 3, COLORS[k % COLORS.len()].filled())),
+            )?;
+            for e in &pose.edges {
+                chart.draw_series(LineSeries::new(e.iter().map(plane), style(k)))?;
+            }
+        }
+    }
+    root.present()?;
+    Ok(())
+}
+
 /// A tick label: plotters' `{:.1}`-style text without a trailing `.0`.
 fn tick(v: f64) -> String {
     let text = format!("{}", (v * 1e6).round() / 1e6 + 0.0);

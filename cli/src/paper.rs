@@ -7,7 +7,7 @@
 use crate::controllers::{
     ControllerKind, first_nominal, first_tube, nominal_controller, tube_controller,
 };
-use crate::figures::{self, Bundle, Figure};
+use crate::figures::{self, Bundle, Figure, Pose, PoseFigure};
 use crate::report::write;
 use crate::scenario_file::{load_scenario, unknown_model};
 use crate::simulate::{summary_json, with_progress};
@@ -135,6 +135,13 @@ fn paper<M: Model + Sync>(
         serde_json::to_string_pretty(&Value::Object(montecarlo)).map_err(|e| e.to_string())?;
     write(&path, &(text + "\n"))?;
     written.push(path);
+    if let Some(run) = campaigns[1].drawn.first() {
+        written.extend(figures::render_poses(
+            &fig2(&model, run),
+            &args.out,
+            "fig2_arm",
+        )?);
+    }
     for (stem, figure) in paper_figures(&model, &spec, &nominal, &tube, &campaigns) {
         written.extend(figures::render(&figure, &args.out, stem)?);
     }
@@ -266,6 +273,57 @@ fn paper_figures<M: Model>(
         }
     }
     out
+}
+
+/// Fig. 2: the arm and its payload at four instants (start, a third, two
+/// thirds, end) of a recorded closed-loop run.
+fn fig2<M: Model>(model: &M, run: &Run) -> PoseFigure {
+    let end = run.trajectory.last().map_or(0.0, |(t, _)| *t);
+    let poses = (0..4)
+        .filter_map(|k| {
+            let at = end * k as f64 / 3.0;
+            let (t, s) = run
+                .trajectory
+                .iter()
+                .min_by(|a, b| (a.0 - at).abs().total_cmp(&(b.0 - at).abs()))?;
+            Some(pose(model, *t, s))
+        })
+        .collect();
+    PoseFigure {
+        caption: format!(
+            "Fig. 2: the arm and the plate in one run of the robust MPC ({:?})",
+            run.noise
+        ),
+        poses,
+    }
+}
+
+/// The model at state s as drawn: from the origin through every body's
+/// centre of gravity, and the edges of every box payload.
+fn pose<M: Model>(model: &M, t: f64, s: &[f64]) -> Pose {
+    let mut p = vec![0.0; 3 * M::POINTS];
+    model.points(s, &vec![0.0; M::NW], &mut p);
+    let at = |k: usize| [p[3 * k], p[3 * k + 1], p[3 * k + 2]];
+    let centres = M::POINTS - 8 * M::PAYLOADS.len();
+    let mut chain = vec![[0.0; 3]];
+    chain.extend((0..centres).map(at));
+    // Corner 4a + 2b + c of a box; an edge joins corners one bit apart.
+    let edges = (0..M::PAYLOADS.len())
+        .flat_map(|b| {
+            let corner = move |i: usize| at(centres + 8 * b + i);
+            (0..8usize).flat_map(move |i| {
+                [1, 2, 4]
+                    .into_iter()
+                    .filter(move |bit| i & bit == 0)
+                    .map(move |bit| [corner(i), corner(i | bit)])
+            })
+        })
+        .collect();
+    Pose {
+        name: format!("t = {t:.3} s"),
+        chain,
+        edges,
+    }
 }
 
 /// Measure k of a recorded run against time, in kPa when its bound is of

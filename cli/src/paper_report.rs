@@ -96,7 +96,8 @@ fn markdown(study: &CaseStudy) -> String {
     writeln!(out, "## Figures\n").unwrap();
     writeln!(
         out,
-        "![Fig. 3: the strains of the nominal plan and of the nominal MPC under noise](fig3_sigma.svg)\n\n\
+        "![Fig. 2: the arm and the plate in one run of the robust MPC](fig2_arm.svg)\n\n\
+         ![Fig. 3: the strains of the nominal plan and of the nominal MPC under noise](fig3_sigma.svg)\n\n\
          ![Fig. 4: the robust tube's strain band and the tube law under noise](fig4_sigma.svg)\n"
     )
     .unwrap();

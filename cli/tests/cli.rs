@@ -812,7 +812,7 @@ fn paper_writes_montecarlo_figures_and_report() {
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| nominal T* | 0.2135 s |"), "{report}");
     let page = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert_eq!(page.matches("<svg").count(), 2, "both figures inlined");
+    assert_eq!(page.matches("<svg").count(), 3, "every figure inlined");
     assert!(
         page.contains("<table>") && !page.contains("fig3_sigma.svg"),
         "{page}"

@@ -77,6 +77,7 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
         w,
         "    const PAYLOADS: &'static [&'static str] = &[{payloads}];"
     );
+    let _ = writeln!(w, "    const POINTS: usize = {};", model.points.len() / 3);
     let _ = writeln!(w, "    fn params(&self) -> &{params} {{ &self.params }}");
     let _ = writeln!(
         w,

@@ -123,6 +123,12 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
         ("mass_matrix", format!("The mass matrix `Γ(θ)` ({nq}×{nq}, row-major)."), model.gamma.clone(), false),
         ("bias", format!("The bias `h(θ, θ̇)` ({nq} entries): `Γ θ̈ = h + u`."), model.bias.clone(), false),
         ("energy", "`[Ek, Ep]`: kinetic and potential energy.".into(), model.energy.to_vec(), false),
+        (
+            "points",
+            "World positions (3 each, `POINTS` of them): every body's centre of gravity in declaration order, then every box payload's eight corners.".into(),
+            model.points.clone(),
+            false,
+        ),
         ("constraints", "Every smooth constraint piece `c(s, w) ≤ 0`, in `CONSTRAINTS` order.".into(), pieces, false),
         ("constraint_jac", format!("`∂c/∂s` of the pieces (rows of {ns})."), cjac, false),
         ("constraint_hessians", format!("`∇²_z c` of each piece ({nz}×{nz} blocks)."), chess, false),

@@ -90,6 +90,10 @@ pub struct Model {
     pub f: Vec<Id>,
     /// Kinetic and potential energy.
     pub energy: [Id; 2],
+    /// World positions (3 each) of every body's centre of gravity, in
+    /// declaration order (payloads at their centroid), then of every box
+    /// payload's eight corners: what a drawing of the model needs.
+    pub points: Vec<Id>,
     /// Payload loads.
     pub payloads: Vec<PayloadLoads>,
     /// Constraints.

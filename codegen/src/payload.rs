@@ -57,6 +57,22 @@ impl BoxPayload {
             .collect()
     }
 
+    /// The box's eight corners in world coordinates, `o + S (x, y, z)` with
+    /// each coordinate at its lower or upper end (x slowest): 24 entries.
+    pub fn corners(&self, g: &mut Graph) -> Vec<Id> {
+        let mut out = Vec::with_capacity(24);
+        for a in 0..2 {
+            for b in 0..2 {
+                for c in 0..2 {
+                    let r = [self.extent[0][a], self.extent[1][b], self.extent[2][c]];
+                    let sr = value::matvec(g, &self.frame, &r);
+                    out.extend(value::combine(g, &self.origin, &sr, false));
+                }
+            }
+        }
+        out
+    }
+
     /// Mass `ρV`.
     pub fn mass(&self, g: &mut Graph) -> Id {
         let v = self.volume(g);

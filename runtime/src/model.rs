@@ -59,6 +59,8 @@ pub trait Model: Sync {
     const MEASURES: &'static [&'static str];
     /// Names of the payloads.
     const PAYLOADS: &'static [&'static str];
+    /// Points of [`Model::points`].
+    const POINTS: usize;
 
     /// The parameters in use.
     fn params(&self) -> &Self::Params;
@@ -79,6 +81,9 @@ pub trait Model: Sync {
     fn bias<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// `[Ek, Ep]`.
     fn energy<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// World positions (3 × `POINTS`): every body's centre of gravity in
+    /// declaration order, then every box payload's eight corners.
+    fn points<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// Smooth constraint pieces `c(s, w) ≤ 0`.
     fn constraints<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// `∂c/∂s` (pieces × NS).

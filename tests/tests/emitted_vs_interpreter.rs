@@ -30,6 +30,7 @@ fn emitted<S: Scalar>(name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) {
         "mass_matrix" => m.mass_matrix(s, w, out),
         "bias" => m.bias(s, w, out),
         "energy" => m.energy(s, w, out),
+        "points" => m.points(s, w, out),
         "constraints" => m.constraints(s, w, out),
         "constraint_jac" => m.constraint_jac(s, w, out),
         "constraint_hessians" => m.constraint_hessians(s, w, out),
@@ -94,7 +95,7 @@ fn function_names_match_the_trait() {
     let names: Vec<&str> = c.functions.functions.iter().map(|f| f.name).collect();
     assert_eq!(
         names.len(),
-        14,
+        15,
         "every generated function is compared: {names:?}"
     );
     assert_eq!(c.functions.hessian_rows, M::HESSIAN_ROWS);

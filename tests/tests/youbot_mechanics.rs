@@ -1,5 +1,6 @@
 //! The youBot model's mechanics: Γ symmetric positive definite, rest under
-//! the gravity-holding torque, the sanity values of docs/model.md, energy conservation.
+//! the gravity-holding torque, the sanity values of docs/model.md, energy
+//! conservation, the drawing points against the geometry.
 
 mod common;
 
@@ -174,6 +175,49 @@ fn dopri5_conserves_energy_and_matches_rk4() {
             "s[{i}]: {} vs {}",
             adaptive[i],
             fine[i]
+        );
+    }
+}
+
+/// The drawing points: four centres of gravity (link 1, link 2, gripper,
+/// plate), then the plate's 8 corners. At θ = 0 the arm stands in the y–z
+/// plane (docs/model.md) and the plate's far edge is at y = l1 + l2 + c1
+/// from the shoulder; at any θ the corners span a c3 × c1 × c2 box whose
+/// centre is the plate's centre of gravity.
+#[test]
+fn points_place_the_bodies_and_the_plate_corners() {
+    type M = YoubotGlass;
+    assert_eq!(<M as Model>::POINTS, 4 + 8);
+    let p = M::default().params;
+    let (l1, l2, h1) = (p.l1, p.l2, p.h1);
+    let (c1, c2, c3) = (p.c1, p.c2, p.c3);
+    let at = |s: &[f64]| eval(|m, s, w, o| m.points(s, w, o), s, 3 * 12);
+    let point = |v: &[f64], k: usize| nalgebra::Vector3::from_row_slice(&v[3 * k..3 * k + 3]);
+    let zero = at(&[0.0; 9]);
+    let gripper = point(&zero, 2);
+    assert!((gripper - nalgebra::Vector3::new(0.0, l1 + l2 / 2.0, h1)).norm() < 1e-15);
+    let far = (4..12)
+        .map(|k| point(&zero, k).y)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((far - (l1 + l2 + c1)).abs() < 1e-15, "{far}");
+    let mut r = rng(3);
+    for _ in 0..100 {
+        let v = at(&state(&mut r));
+        let corner = |k: usize| point(&v, 4 + k);
+        // x slowest, then y, then z: edges along x, y, z from corner 0.
+        let edges = [
+            corner(4) - corner(0),
+            corner(2) - corner(0),
+            corner(1) - corner(0),
+        ];
+        for (e, len) in edges.iter().zip([c3, c1, c2]) {
+            assert!((e.norm() - len).abs() < 1e-14, "{} against {len}", e.norm());
+        }
+        assert!(edges[0].dot(&edges[1]).abs() < 1e-15 && edges[1].dot(&edges[2]).abs() < 1e-15);
+        let centre = (0..8).map(corner).sum::<nalgebra::Vector3<f64>>() / 8.0;
+        assert!(
+            (centre - point(&v, 3)).norm() < 1e-14,
+            "the plate's centroid"
         );
     }
 }

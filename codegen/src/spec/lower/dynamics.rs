@@ -137,6 +137,14 @@ impl Lowerer {
                 }
             })
             .collect();
+        let mut points: Vec<Id> = self
+            .bodies
+            .iter()
+            .flat_map(|b| b.position.clone())
+            .collect();
+        for (_, p, _, _) in &self.payloads {
+            points.extend(p.corners(&mut self.g));
+        }
         let model = Model {
             name: spec.name.to_string(),
             graph: self.g,
@@ -148,6 +156,7 @@ impl Lowerer {
             bias,
             f,
             energy: [ek, ep],
+            points,
             payloads,
             constraints,
         };
