@@ -77,23 +77,24 @@ pub struct Built<'m, M: Model> {
 }
 
 /// Solves the first plan of `kind` for the scenario's problem — the nominal
-/// OCP, or the zero-order tube — and builds its controller; says on stderr
-/// what it solves.
+/// OCP, or the zero-order tube — and builds its controller, which re-plans
+/// every `replan_every` pieces; says on stderr what it solves.
 pub fn build<'m, M: Model + Sync>(
     kind: ControllerKind,
     model: &'m M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
+    replan_every: usize,
 ) -> Result<Built<'m, M>, String> {
     let clock = Instant::now();
     let (controller, step) = match kind {
         ControllerKind::Nominal => {
             let first = first_nominal(model, spec, settings)?;
-            nominal_controller(model, spec, settings, &first)
+            nominal_controller(model, spec, settings, &first, replan_every)
         }
         ControllerKind::Robust | ControllerKind::Tube => {
             let first = first_tube(model, spec, settings)?;
-            tube_controller(kind, model, spec, settings, &first)?
+            tube_controller(kind, model, spec, settings, &first, replan_every)?
         }
     };
     Ok(Built {
@@ -132,33 +133,38 @@ pub fn first_tube<M: Model>(
     }
 }
 
-/// The nominal MPC from its first plan, and that plan's RK4 step (s).
+/// The nominal MPC from its first plan, re-planning every `replan_every`
+/// pieces, and that plan's RK4 step (s).
 pub fn nominal_controller<'m, M: Model>(
     model: &'m M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     first: &NominalSolution,
+    replan_every: usize,
 ) -> (AnyController<'m, M>, f64) {
     let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
-    let mpc = NominalMpc::new(model, spec, &settings.sqp, first);
+    let mut mpc = NominalMpc::new(model, spec, &settings.sqp, first);
+    mpc.replan_every = replan_every;
     (AnyController::Nominal(Box::new(mpc)), step)
 }
 
-/// The robust MPC or the tube law (`kind`) from a solved tube, and the
-/// tube's RK4 step (s).
+/// The robust MPC (re-planning every `replan_every` pieces) or the tube
+/// law (`kind`) from a solved tube, and the tube's RK4 step (s).
 pub fn tube_controller<'m, M: Model>(
     kind: ControllerKind,
     model: &'m M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     first: &ZeroOrder,
+    replan_every: usize,
 ) -> Result<(AnyController<'m, M>, f64), String> {
     let tube = first.tube.as_ref().ok_or("the robust solve made no tube")?;
     let step = tube.t[1] - tube.t[0];
     let invalid = "the tube has a Q that is not positive definite";
     let controller = match kind {
         ControllerKind::Robust => {
-            let mpc = RobustMpc::new(model, spec, settings, first).ok_or(invalid)?;
+            let mut mpc = RobustMpc::new(model, spec, settings, first).ok_or(invalid)?;
+            mpc.replan_every = replan_every;
             AnyController::Robust(Box::new(mpc))
         }
         ControllerKind::Tube => AnyController::Tube(

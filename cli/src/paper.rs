@@ -112,6 +112,7 @@ fn paper<M: Model + Sync>(
             nominal: &nominal,
             tube: &tube,
             seed: args.seed,
+            replan_every: scenario.mpc.replan_every,
         };
         run.campaign(kind, runs)
     })
@@ -181,6 +182,7 @@ struct Trial<'a, M: Model> {
     nominal: &'a NominalSolution,
     tube: &'a ZeroOrder,
     seed: u64,
+    replan_every: usize,
 }
 
 impl<M: Model + Sync> Trial<'_, M> {
@@ -188,10 +190,21 @@ impl<M: Model + Sync> Trial<'_, M> {
     /// with their trajectories.
     fn campaign(&self, kind: ControllerKind, runs: usize) -> Result<Campaign, String> {
         let (controller, step) = match kind {
-            ControllerKind::Nominal => {
-                nominal_controller(self.model, self.spec, self.settings, self.nominal)
-            }
-            _ => tube_controller(kind, self.model, self.spec, self.settings, self.tube)?,
+            ControllerKind::Nominal => nominal_controller(
+                self.model,
+                self.spec,
+                self.settings,
+                self.nominal,
+                self.replan_every,
+            ),
+            _ => tube_controller(
+                kind,
+                self.model,
+                self.spec,
+                self.settings,
+                self.tube,
+                self.replan_every,
+            )?,
         };
         let mut plant = ClosedLoop::new(
             self.model,

@@ -60,7 +60,13 @@ fn simulate<M: Model + Sync>(
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let name = args.controller.name();
-    let built = build(args.controller, &model, &spec, &settings)?;
+    let built = build(
+        args.controller,
+        &model,
+        &spec,
+        &settings,
+        scenario.mpc.replan_every,
+    )?;
     let plant = ClosedLoop::new(
         &model,
         &spec,

@@ -228,6 +228,22 @@ fn zero_pieces_or_steps_are_errors() {
 }
 
 #[test]
+fn the_mpc_table_defaults_to_a_re_plan_per_piece_and_needs_at_least_one() {
+    let parsed = Scenario::from_toml_str(YOUBOT_GLASS_SCENARIO, FILE).unwrap();
+    assert_eq!(parsed.mpc.replan_every, 1);
+    let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nreplan_every = 0\n");
+    let d = one_invalid(&text);
+    assert_eq!(
+        (d.field.as_str(), d.message.as_str()),
+        ("mpc.replan_every", "needs at least 1 piece between re-plans, got 0")
+    );
+    assert_eq!(d.location, Some((text.lines().count(), 16)));
+    let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nreplan_every = 3\n");
+    let parsed = Scenario::from_toml_str(&text, FILE).unwrap();
+    assert_eq!(parsed.mpc.replan_every, 3);
+}
+
+#[test]
 fn unknown_field_is_a_parse_error_with_line_and_column() {
     let text = edited("steps_per_piece = 10", "step_per_piece = 10");
     let Err(ScenarioError::Parse(d)) = Scenario::from_toml_str(&text, FILE) else {

@@ -39,7 +39,13 @@
 //!
 //! [parameters]                       # optional: spec parameters by name
 //! tau = 45e3
+//!
+//! [mpc]                              # optional, this default
+//! replan_every = 1                   # re-plan every this many pieces of the plan
 //! ```
+//!
+//! The `[robust]` table (the disturbance set, the terminal ellipsoid and
+//! the robust scheme's choices) is described in [`RobustTable`].
 //!
 //! Errors name the file, line and column, the field as a key path
 //! (`bounds.theta[1]`) and show the line with a caret under the offending
@@ -52,8 +58,7 @@
 //!    |                         ^^^^^^^^^^^^^
 //! ```
 //!
-//! Sections for the robust tube and for MPC will be added as new tables; a
-//! table the format does not know yet is an error today.
+//! A table or key the format does not know is an error.
 //!
 //! ```
 //! use vitrum::scenario::Scenario;
@@ -75,7 +80,7 @@ mod visitors;
 
 pub use diagnostic::{Diagnostic, ScenarioError};
 pub use robust::{BounderName, Matrix, RobustTable};
-pub use schema::{BoundaryState, Bounds, Integrator, Scenario, Torque, Transcription};
+pub use schema::{BoundaryState, Bounds, Integrator, MpcTable, Scenario, Torque, Transcription};
 
 use key_path::parse_diagnostic;
 use std::fmt;

@@ -32,6 +32,9 @@ pub struct Scenario {
     /// The robust problem's data (`vitrum robust`), if any.
     #[serde(default)]
     pub robust: Option<RobustTable>,
+    /// The closed loop's settings.
+    #[serde(default)]
+    pub mpc: MpcTable,
     /// The file and its text, to place errors found by [`Scenario::resolve`].
     #[serde(skip)]
     pub(super) origin: Option<Origin>,
@@ -102,6 +105,23 @@ pub struct Transcription {
     /// each and keeps the best, [`crate::ocp::solve_multistart`]); `None`
     /// for the one start `initial_time`.
     pub starts: Option<Vec<f64>>,
+}
+
+/// The `[mpc]` table: how the MPCs of `vitrum simulate`, `mpc` and `paper`
+/// re-plan.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MpcTable {
+    /// Re-plan at the start of every this many pieces of the current plan
+    /// (≥ 1): the re-planning period is this many times its T/N.
+    pub replan_every: usize,
+}
+
+impl Default for MpcTable {
+    /// Re-plan at every piece, as the paper's MPC.
+    fn default() -> Self {
+        MpcTable { replan_every: 1 }
+    }
 }
 
 impl Default for Transcription {

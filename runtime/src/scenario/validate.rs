@@ -15,7 +15,7 @@ impl Scenario {
     /// resolves `"gravity-holding"` torques as `u = −h(θ, 0)` (w = 0), and
     /// checks that every vector has NQ entries, every bound is non-empty, the
     /// time bounds are positive and finite, `pieces` and `steps_per_piece`
-    /// are ≥ 1, `initial_time` and every entry of a non-empty `starts` lie
+    /// are ≥ 1, so is `mpc.replan_every`, `initial_time` and every entry of a non-empty `starts` lie
     /// within `bounds.time`, the fixed entries of both boundary states lie
     /// within the θ, θ̇ and u bounds, and a boundary state without free
     /// entries satisfies the model's smooth constraint pieces `c(s, 0) ≤ 0`.
@@ -115,6 +115,12 @@ impl Scenario {
                     format!("{t} is outside bounds.time = [{t_lo}, {t_hi}]"),
                 );
             }
+        }
+        if self.mpc.replan_every < 1 {
+            errors.at_value(
+                "mpc.replan_every".into(),
+                "needs at least 1 piece between re-plans, got 0".into(),
+            );
         }
         if tr.starts.as_ref().is_some_and(Vec::is_empty) {
             errors.at_value(
