@@ -5,10 +5,12 @@
 //! and piecewise constant at several switching rates, on the boundary of W,
 //! and two greedy adversaries: one pushes the state outwards through the
 //! tube's boundary as fast as W allows, one pushes the most active strain
-//! piece up ([`vitrum::closed_loop`]).
+//! piece up ([`vitrum::closed_loop`]). Without noise the law follows the
+//! tube's centre.
 
 mod common;
 
+use vitrum::closed_loop::{ClosedLoop, Noise, TubeLaw};
 use vitrum::scenario::Scenario;
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::YoubotGlass;
@@ -22,6 +24,34 @@ fn the_robust_tube_contains_every_simulated_trajectory_and_keeps_every_constrain
     let result = solve_zero_order(&model, &spec, &settings, |it| eprintln!("{it:?}"));
     assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
     let tube = result.tube.unwrap();
+
+    // Without noise the plant (adaptive Dormand–Prince) follows the centre
+    // (RK4 with the tube's substeps) at every sample, nodes included.
+    let mut plant = ClosedLoop::new(
+        &model,
+        &spec,
+        &settings.disturbance,
+        settings.substeps,
+        tube.t[1] - tube.t[0],
+    )
+    .unwrap();
+    plant.record = true;
+    let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_piece).unwrap();
+    let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));
+    let mut gap: f64 = 0.0;
+    let mut samples = 0;
+    for (t, s) in &quiet.trajectory {
+        if let Some(j) = tube.t.iter().position(|tj| (tj - t).abs() <= 1e-12) {
+            samples += 1;
+            gap = (s.iter().zip(&tube.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
+        }
+    }
+    eprintln!("noise-free: largest |x − q| at {samples} samples = {gap:.2e}");
+    assert_eq!(samples, tube.t.len(), "every sample is a check point");
+    assert!(
+        gap <= 1e-6,
+        "the noise-free run leaves the centre by {gap:.2e}"
+    );
     let worst = common::tube_law_campaign(&model, &spec, &tube, &result.law, &settings, 210, 11);
     eprintln!("over 210 runs: {worst:?}");
     assert_eq!(worst.failed_runs, 0, "{worst:?}");
