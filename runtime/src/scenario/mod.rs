@@ -6,7 +6,8 @@
 //! [`Scenario::load`] parse it (every table denies unknown keys, so a typo is
 //! an error, not a silently ignored line); [`Scenario::resolve`] applies it to
 //! a model and checks it against the model, giving the [`OcpSpec`] the
-//! solver consumes.
+//! solver consumes. A [`Sweep`] varies some of its keys over a grid of
+//! values, one scenario per point.
 //!
 //! ```toml
 //! model = "youbot-glass"             # the CLI name of a built-in model
@@ -70,12 +71,14 @@ mod diagnostic;
 mod key_path;
 mod robust;
 mod schema;
+mod sweep;
 mod validate;
 mod visitors;
 
 pub use diagnostic::{Diagnostic, ScenarioError};
 pub use robust::{BounderName, Matrix, RobustTable};
 pub use schema::{BoundaryState, Bounds, Integrator, Scenario, Torque, Transcription};
+pub use sweep::Sweep;
 
 use key_path::parse_diagnostic;
 use std::fmt;
@@ -127,6 +130,11 @@ impl Scenario {
     /// The path given when the scenario was parsed.
     pub fn source_path(&self) -> Option<&str> {
         self.origin.as_ref().map(|o| o.path.as_str())
+    }
+
+    /// The text it was parsed from.
+    pub fn source_text(&self) -> Option<&str> {
+        self.origin.as_ref().map(|o| o.text.as_str())
     }
 }
 
