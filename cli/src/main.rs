@@ -4,11 +4,15 @@ mod controllers;
 mod eval;
 mod expand;
 mod figures;
+mod merge;
 mod mpc;
 mod nominal;
+mod partial;
 mod report;
 mod robust;
+mod run_record;
 mod scenario_file;
+mod shard;
 mod simulate;
 mod starts;
 mod view;
@@ -40,6 +44,9 @@ enum Command {
     /// Simulate a controller in closed loop with the plant under noise,
     /// many times (Monte Carlo); write simulate_<controller>.json.
     Simulate(simulate::SimulateArgs),
+    /// Combine the partial results of `simulate --shard I/N` into the
+    /// report of the whole campaign; write simulate_<controller>.json.
+    Merge(merge::MergeArgs),
     /// Run a controller for a real control loop: one JSON measurement per
     /// line on stdin, one JSON control per line on stdout.
     Mpc(mpc::MpcArgs),
@@ -57,6 +64,7 @@ fn main() -> ExitCode {
         Command::Nominal(args) => nominal::run(&args),
         Command::Robust(args) => robust::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Merge(args) => merge::run(&args),
         Command::Mpc(args) => mpc::run(&args),
         Command::Expand { spec } => expand::run(&spec),
     };

@@ -722,3 +722,236 @@ fn mpc_answers_each_line_and_brings_the_arm_to_its_target() {
     assert!(replans >= 2, "{replans} re-plans");
     assert!((0.79..0.82).contains(&t), "arrival {t}");
 }
+
+/// The campaign tests' scenario: a short move whose tube plans in seconds.
+const SHORT_MOVE: &str = "cli/tests/short_move.toml";
+
+/// Runs each argument list as one `vitrum` in its own thread, all at once.
+fn vitrum_all(runs: &[Vec<String>]) {
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (runs.iter())
+            .map(|args| {
+                s.spawn(move || {
+                    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+                    let (ok, _, stderr) = vitrum(&args);
+                    assert!(ok, "vitrum {args:?} failed: {stderr}");
+                })
+            })
+            .collect();
+        for h in handles {
+            h.join().unwrap();
+        }
+    });
+}
+
+/// `vitrum simulate --controller tube` of the short move with `extra`
+/// arguments, writing to `out`.
+fn simulate_tube(extra: &[&str], out: &std::path::Path) -> Vec<String> {
+    let base = ["simulate", "--controller", "tube", "--scenario", SHORT_MOVE];
+    let out = ["--out", out.to_str().unwrap()];
+    [&base[..], extra, &out]
+        .concat()
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+}
+
+fn json_file(path: &std::path::Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Removes every `plan_seconds` (wall times) from a report.
+fn without_plan_seconds(mut v: Value) -> Value {
+    v.as_object_mut().unwrap().remove("plan_seconds");
+    for point in v["points"].as_array_mut().into_iter().flatten() {
+        point.as_object_mut().unwrap().remove("plan_seconds");
+    }
+    v
+}
+
+/// The core of sharding: 7 runs of the tube law (every noise kind once)
+/// in 3 shards of 2, 2 and 3 runs, merged, are the unsharded campaign —
+/// the same runs and the same summary, bit for bit. Then merges of shards
+/// that do not make one campaign are refused, naming the file.
+#[test]
+fn sharded_campaigns_merge_into_the_unsharded_one() {
+    let dir = temp_dir("shard");
+    let (whole, parts, merged) = (dir.join("whole"), dir.join("parts"), dir.join("merged"));
+    let common = ["--runs", "7", "--seed", "3"];
+    let mut runs = vec![simulate_tube(&common, &whole)];
+    for i in 1..=3 {
+        let shard = format!("{i}/3");
+        runs.push(simulate_tube(
+            &[&common[..], &["--shard", &shard]].concat(),
+            &parts,
+        ));
+    }
+    vitrum_all(&runs);
+    let part = |i: usize| parts.join(format!("simulate_tube.shard-{i}-of-3.json"));
+    let held: Vec<usize> = (1..=3)
+        .map(|i| {
+            json_file(&part(i))["points"][0]["runs"]
+                .as_array()
+                .unwrap()
+                .len()
+        })
+        .collect();
+    assert_eq!(held, [2, 2, 3]);
+    let merge = |inputs: &[&std::path::Path]| {
+        let mut args = vec!["merge".to_string()];
+        args.extend(inputs.iter().map(|p| p.to_str().unwrap().to_string()));
+        args.extend(["--out".into(), merged.to_str().unwrap().into()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        vitrum(&args)
+    };
+    let (ok, stdout, stderr) = merge(&[&parts]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("tube: 7 runs"), "{stdout}");
+    let (whole, merged_report) = (
+        json_file(&whole.join("simulate_tube.json")),
+        json_file(&merged.join("simulate_tube.json")),
+    );
+    assert_eq!(whole["summary"]["runs"], 7);
+    let noises: Vec<&Value> = (whole["runs"].as_array().unwrap().iter())
+        .map(|r| &r["noise"])
+        .collect();
+    assert_eq!(
+        noises,
+        whole["summary"]["noises"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(
+        without_plan_seconds(merged_report),
+        without_plan_seconds(whole)
+    );
+
+    // Refusals: each a copy of the shards with one thing wrong.
+    let refused = |name: &str, edit: &dyn Fn(&mut Value), file: usize| -> String {
+        let bad = dir.join(name);
+        std::fs::create_dir_all(&bad).unwrap();
+        for i in 1..=3 {
+            let mut v = json_file(&part(i));
+            if i == file {
+                edit(&mut v);
+            }
+            std::fs::write(
+                bad.join(format!("simulate_tube.shard-{i}-of-3.json")),
+                v.to_string(),
+            )
+            .unwrap();
+        }
+        let (ok, _, stderr) = merge(&[&bad]);
+        assert!(!ok, "{name}: merged");
+        let named = bad.join(format!("simulate_tube.shard-{file}-of-3.json"));
+        assert!(stderr.contains(named.to_str().unwrap()), "{name}: {stderr}");
+        stderr
+    };
+    let e = refused("seed", &|v| v["campaign"]["seed"] = 4.into(), 2);
+    assert!(
+        e.contains("is not of the campaign of") && e.contains("its seed is 4, not 3"),
+        "{e}"
+    );
+    let e = refused(
+        "controller",
+        &|v| v["campaign"]["controller"] = "nominal".into(),
+        3,
+    );
+    assert!(e.contains("its controller is \"nominal\""), "{e}");
+    let e = refused(
+        "scenario",
+        &|v| v["campaign"]["scenario_digest"] = "0".into(),
+        2,
+    );
+    assert!(e.contains("its scenario_digest is"), "{e}");
+    let e = refused("count", &|v| v["shard"] = "2/4".into(), 2);
+    assert!(e.contains("in 4 shards"), "{e}");
+    let e = refused("twice", &|v| *v = json_file(&part(1)), 2);
+    assert!(e.contains("are both shard 1/3"), "{e}");
+    let e = refused(
+        "lost run",
+        &|v| {
+            v["points"][0]["runs"].as_array_mut().unwrap().pop();
+        },
+        3,
+    );
+    assert!(e.contains("should hold the runs"), "{e}");
+    let e = refused(
+        "noise",
+        &|v| v["points"][0]["runs"][0]["noise"] = "Greedy".into(),
+        1,
+    );
+    assert!(e.contains("run 0 ran under `Greedy`"), "{e}");
+    let e = refused("plan", &|v| v["points"][0]["noise_period"] = 0.01.into(), 3);
+    assert!(e.contains("planned point 0 differently"), "{e}");
+    let (ok, _, stderr) = merge(&[&part(1), &part(3)]);
+    assert!(
+        !ok && stderr.contains("shards 2 of 3 are missing"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = vitrum(&["simulate", "--controller", "tube", "--shard", "0/3"]);
+    assert!(
+        !ok && stderr.contains("shards count from 1 to N"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A sweep of τ over 2 points × 2 runs in 2 shards (one point each) merges
+/// into the unsharded sweep, point by point; a bad value is placed in the
+/// sweep file before anything is planned.
+#[test]
+fn sweeps_run_every_point_and_merge_by_point() {
+    let dir = temp_dir("sweep");
+    let sweep = dir.join("sweep.toml");
+    std::fs::write(&sweep, "[parameters]\ntau = [40e3, 45e3]  # Pa\n").unwrap();
+    let (whole, parts, merged) = (dir.join("whole"), dir.join("parts"), dir.join("merged"));
+    let common = ["--runs", "2", "--sweep", sweep.to_str().unwrap()];
+    vitrum_all(&[
+        simulate_tube(&common, &whole),
+        simulate_tube(&[&common[..], &["--shard", "1/2"]].concat(), &parts),
+        simulate_tube(&[&common[..], &["--shard", "2/2"]].concat(), &parts),
+    ]);
+    let (ok, stdout, stderr) = vitrum(&[
+        "merge",
+        parts.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("tube at parameters.tau = 40000.0: 2 runs"),
+        "{stdout}"
+    );
+    let report = json_file(&whole.join("simulate_tube.json"));
+    let points = report["points"].as_array().unwrap();
+    assert_eq!(points.len(), 2);
+    assert_eq!(
+        points[1]["values"],
+        serde_json::json!({"parameters.tau": 45e3})
+    );
+    // τ reaches the plan and the runs.
+    let ratio = |p: &Value| p["summary"]["max_sigma_over_tau"].as_f64().unwrap();
+    assert_ne!(ratio(&points[0]), ratio(&points[1]));
+    assert_eq!(
+        without_plan_seconds(json_file(&merged.join("simulate_tube.json"))),
+        without_plan_seconds(report)
+    );
+    std::fs::write(&sweep, "[parameters]\ntau = [40e3, 45e3]\nrho = 2500.0\n").unwrap();
+    let (ok, _, stderr) = vitrum(
+        &simulate_tube(&common, &whole)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(!ok);
+    let at = format!(
+        "{}:3:7: error: parameters.rho: a sweep lists the values of a key",
+        sweep.display()
+    );
+    assert!(stderr.starts_with(&at), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
