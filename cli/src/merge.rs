@@ -131,14 +131,6 @@ fn merge(shards: Vec<(PathBuf, Partial)>) -> Result<(Partial, &'static [Noise]),
     }
     let ordered: Vec<(PathBuf, Partial)> = by_index.into_values().collect();
     let mut points: Vec<(&Path, PointRuns)> = Vec::new();
-    let header = &ordered[0].1;
-    let mut whole = Partial {
-        campaign,
-        shard: Shard::WHOLE,
-        scenario: header.scenario.clone(),
-        sweep: header.sweep.clone(),
-        points: Vec::new(),
-    };
     for (path, partial) in &ordered {
         for point in &partial.points {
             match points.last_mut() {
@@ -150,7 +142,14 @@ fn merge(shards: Vec<(PathBuf, Partial)>) -> Result<(Partial, &'static [Noise]),
             }
         }
     }
-    whole.points = points.into_iter().map(|(_, p)| p).collect();
+    let header = &ordered[0].1;
+    let whole = Partial {
+        campaign,
+        shard: Shard::WHOLE,
+        scenario: header.scenario.clone(),
+        sweep: header.sweep.clone(),
+        points: points.into_iter().map(|(_, p)| p).collect(),
+    };
     Ok((whole, noises))
 }
 
@@ -176,23 +175,43 @@ fn check_runs(partial: &Partial, noises: &[Noise]) -> Result<(), String> {
             c.points, c.runs
         ));
     }
-    let expected = partial.shard.pieces(c.points, c.runs);
+    let wanted: Vec<(usize, Vec<usize>)> = (partial.shard.pieces(c.points, c.runs))
+        .into_iter()
+        .map(|(p, range)| (p, range.collect()))
+        .collect();
     let held: Vec<(usize, Vec<usize>)> = (partial.points.iter())
         .map(|p| (p.point, p.runs.iter().map(|r| r.run).collect()))
         .collect();
-    let wanted: Vec<(usize, Vec<usize>)> = (expected.into_iter())
-        .map(|(p, range)| (p, range.collect()))
-        .collect();
     if held != wanted {
         return Err(format!(
-            "shard {} of {} points × {} runs should hold the runs (point, [k…]) {wanted:?}, it holds {held:?}",
-            partial.shard, c.points, c.runs
+            "shard {} of {} points × {} runs should hold {}; it holds {}",
+            partial.shard,
+            c.points,
+            c.runs,
+            describe(&wanted),
+            describe(&held)
         ));
     }
     for point in &partial.points {
         point.runs(noises)?;
     }
     Ok(())
+}
+
+/// Runs by point, as `point 0: runs 2..4` (or how many, if not contiguous).
+fn describe(runs: &[(usize, Vec<usize>)]) -> String {
+    if runs.is_empty() {
+        return "no runs".into();
+    }
+    let parts: Vec<String> = (runs.iter())
+        .map(|(p, ks)| match (ks.first(), ks.last()) {
+            (Some(&a), Some(&b)) if ks.windows(2).all(|w| w[1] == w[0] + 1) => {
+                format!("point {p}: runs {a}..{}", b + 1)
+            }
+            _ => format!("point {p}: {} runs out of order", ks.len()),
+        })
+        .collect();
+    parts.join(", ")
 }
 
 /// Appends `next`'s runs of a point to `into`'s, if both planned it alike

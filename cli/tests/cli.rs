@@ -878,7 +878,10 @@ fn sharded_campaigns_merge_into_the_unsharded_one() {
         },
         3,
     );
-    assert!(e.contains("should hold the runs"), "{e}");
+    assert!(
+        e.contains("should hold point 0: runs 4..7; it holds point 0: runs 4..6"),
+        "{e}"
+    );
     let e = refused(
         "noise",
         &|v| v["points"][0]["runs"][0]["noise"] = "Greedy".into(),
