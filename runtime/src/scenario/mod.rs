@@ -5,9 +5,9 @@
 //! the bounds and the transcription. [`Scenario::from_toml_str`] and
 //! [`Scenario::load`] parse it (every table denies unknown keys, so a typo is
 //! an error, not a silently ignored line); [`Scenario::resolve`] applies it to
-//! a model and checks it against the model, giving the [`OcpSpec`] the
-//! solver consumes. A [`Sweep`] varies some of its keys over a grid of
-//! values, one scenario per point.
+//! a model and checks it against the model, giving the
+//! [`OcpSpec`](crate::ocp::OcpSpec) the solver consumes. A [`Sweep`] varies
+//! some of its keys over a grid of values, one scenario per point.
 //!
 //! ```toml
 //! model = "youbot-glass"             # the CLI name of a built-in model
