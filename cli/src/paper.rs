@@ -216,22 +216,27 @@ impl<M: Model + Sync> Trial<'_, M> {
         .ok_or("Q_w is not positive definite or s₀ is not fully given")?;
         eprintln!("{} in closed loop, {runs} runs …", kind.name());
         let clock = Instant::now();
-        let noises = Noise::MIXED;
+        let noises = &Noise::MIXED;
         let drawn_runs = runs.min(DRAWN_RUNS);
-        // Runs drawn_runs.. as a campaign of their own: seeds from
-        // seed + drawn_runs, the noise kinds rotated to match.
-        let mut rest = noises;
-        rest.rotate_left(drawn_runs % noises.len());
         let (drawn, others) = with_progress(runs, |tick| {
             plant.record = true;
-            let drawn = campaign(&plant, &controller, &noises, drawn_runs, self.seed, |_| {
-                tick()
-            });
+            let drawn = campaign(
+                &plant,
+                &controller,
+                noises,
+                0..drawn_runs,
+                self.seed,
+                |_| tick(),
+            );
             plant.record = false;
-            let seed = self.seed + drawn_runs as u64;
-            let others = campaign(&plant, &controller, &rest, runs - drawn_runs, seed, |_| {
-                tick()
-            });
+            let others = campaign(
+                &plant,
+                &controller,
+                noises,
+                drawn_runs..runs,
+                self.seed,
+                |_| tick(),
+            );
             (drawn, others)
         });
         let seconds = clock.elapsed().as_secs_f64();

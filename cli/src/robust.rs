@@ -416,7 +416,7 @@ fn monte_carlo<M: Model + Sync>(
     .ok_or("Q_w is not positive definite: no Monte Carlo")?;
     let noises = &Noise::MIXED;
     let all = with_progress(runs, |tick| {
-        campaign(&plant, &controller, noises, runs, 0, |_| tick())
+        campaign(&plant, &controller, noises, 0..runs, 0, |_| tick())
     });
     Ok(summary_json(&Summary::of(&all), noises))
 }

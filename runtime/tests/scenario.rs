@@ -235,7 +235,10 @@ fn the_mpc_table_defaults_to_a_re_plan_per_piece_and_needs_at_least_one() {
     let d = one_invalid(&text);
     assert_eq!(
         (d.field.as_str(), d.message.as_str()),
-        ("mpc.replan_every", "needs at least 1 piece between re-plans, got 0")
+        (
+            "mpc.replan_every",
+            "needs at least 1 piece between re-plans, got 0"
+        )
     );
     assert_eq!(d.location, Some((text.lines().count(), 16)));
     let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nreplan_every = 3\n");

@@ -110,7 +110,7 @@ fn the_nominal_mpc_breaks_the_glass_under_noise() {
     let plant = plant(&model, &spec, &settings, &first);
     let mpc = NominalMpc::new(&model, &spec, &settings.sqp, &first);
     let noises = &Noise::MIXED;
-    let runs = campaign(&plant, &mpc, noises, noises.len(), 0, |_| {});
+    let runs = campaign(&plant, &mpc, noises, 0..noises.len(), 0, |_| {});
     let breaking: Vec<(usize, Noise, f64)> = (runs.iter().enumerate())
         .filter(|(_, r)| r.violations.pieces > 0.0)
         .map(|(k, r)| (k, r.noise, r.measure_ratio))

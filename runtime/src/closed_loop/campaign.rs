@@ -6,16 +6,18 @@ use crate::Model;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::ops::Range;
 
-/// `runs` runs of a fresh clone of `controller` each, run k under
+/// The runs `runs` (e.g. `0..200`, or a shard's part of them) of a
+/// campaign, a fresh clone of `controller` each, run k under
 /// `noises[k % len]` with the generator seeded by `seed + k` (so a run is
-/// reproducible alone and whatever the threads), in parallel; `done` is
-/// called after each run (a progress bar).
+/// reproducible alone, in any part and whatever the threads), in parallel;
+/// `done` is called after each run (a progress bar).
 pub fn campaign<M, C>(
     plant: &ClosedLoop<M>,
     controller: &C,
     noises: &[Noise],
-    runs: usize,
+    runs: Range<usize>,
     seed: u64,
     done: impl Fn(&Run) + Sync,
 ) -> Vec<Run>
@@ -23,8 +25,7 @@ where
     M: Model + Sync,
     C: Controller + Clone + Sync,
 {
-    (0..runs)
-        .into_par_iter()
+    runs.into_par_iter()
         .map(|k| {
             let mut r = ChaCha8Rng::seed_from_u64(seed.wrapping_add(k as u64));
             let run = plant.run(&mut controller.clone(), noises[k % noises.len()], &mut r);

@@ -172,5 +172,5 @@ where
         period,
     )
     .expect("Q_w positive definite, s₀ given");
-    campaign(&plant, controller, &Noise::MIXED, runs, seed, |_| {})
+    campaign(&plant, controller, &Noise::MIXED, 0..runs, seed, |_| {})
 }
