@@ -6,6 +6,7 @@ use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
 use crate::scenario_file::{load_scenario, unknown_model};
 use crate::simulate::{summary_json, with_progress};
+use crate::starts::parse_starts;
 use clap::Args;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
@@ -13,10 +14,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 use vitrum::Model;
 use vitrum::closed_loop::{ClosedLoop, Noise, Summary, TubeLaw, campaign};
-use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal};
+use vitrum::ocp::{Backoffs, OcpSpec, solve_nominal, spread_initial_times};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
 use vitrum::tube::bounder::Bounder;
+use vitrum::tube::multistart::solve_zero_order_multistart;
 use vitrum::tube::propagate::{FeedbackPiece, Tube};
 use vitrum::tube::refine::{OmegaIteration, RefineSettings, refine};
 use vitrum::tube::zero_order::{
@@ -49,6 +51,12 @@ pub struct RobustArgs {
     /// last law's tube between them.
     #[arg(long, default_value_t = 3)]
     omega_iterations: usize,
+    /// Run the zero-order scheme from K guesses of T in parallel (the
+    /// scenario's initial_time, then spread around it as `vitrum nominal
+    /// --starts`) and keep the solved one of lowest T; each start is a
+    /// whole scheme (`starts` in robust.json).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse_starts)]
+    starts: usize,
 }
 
 /// Runs `vitrum robust`.
@@ -88,14 +96,42 @@ fn solve<M: Model + Sync>(
             |t| format!("{t:.6} s")
         )
     );
-    eprintln!(
-        "{:>4}  {:>10}  {:>5}  {:>11}  {:>9}  {:>8}",
-        "iter", "T", "sqp", "check", "Q(T)/Q_T", "seconds"
-    );
     let started = Instant::now();
-    let result = solve_zero_order(&model, &spec, &settings, |it| {
-        progress(it, started.elapsed().as_secs_f64())
-    });
+    let (result, starts) = if args.starts > 1 {
+        let times = spread_initial_times(spec.initial_time, spec.time, args.starts);
+        if times.len() < args.starts {
+            let (lo, hi) = spec.time;
+            return Err(format!(
+                "--starts {}: bounds.time = [{lo}, {hi}] leaves room for {} initial time(s)",
+                args.starts,
+                times.len()
+            ));
+        }
+        eprintln!(
+            "the zero-order scheme from {} starts in parallel …",
+            times.len()
+        );
+        let (mut all, best) = solve_zero_order_multistart(&model, &spec, &settings, &times);
+        let report = robust_starts_json(&times, &all, best);
+        for (t, r) in times.iter().zip(&all) {
+            eprintln!(
+                "  from T = {t:.4} s: {} T = {:.6} s ({} iterations)",
+                status_name(r.status),
+                r.nominal.time,
+                r.iterations.len()
+            );
+        }
+        (all.swap_remove(best.unwrap_or(0)), Some(report))
+    } else {
+        eprintln!(
+            "{:>4}  {:>10}  {:>5}  {:>11}  {:>9}  {:>8}",
+            "iter", "T", "sqp", "check", "Q(T)/Q_T", "seconds"
+        );
+        let result = solve_zero_order(&model, &spec, &settings, |it| {
+            progress(it, started.elapsed().as_secs_f64())
+        });
+        (result, None)
+    };
     let solve_seconds = started.elapsed().as_secs_f64();
 
     let backoffs = result
@@ -103,6 +139,9 @@ fn solve<M: Model + Sync>(
         .as_ref()
         .map(|tube| tube_backoffs(&model, &spec, tube, &result.law));
     let mut report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
+    if let Some(starts) = starts {
+        report["starts"] = starts;
+    }
     if let (Some(tube), true) = (&result.tube, args.monte_carlo > 0) {
         let summary = monte_carlo(
             &model,
@@ -156,6 +195,24 @@ fn solve<M: Model + Sync>(
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("wrote {}", files.join(", "));
     Ok(())
+}
+
+/// `robust.json`'s `starts`: per start, in order, its `initial_time`,
+/// `status`, `message` (null when solved), `T`, `iterations` and whether it
+/// is the one kept (`best`).
+fn robust_starts_json(times: &[f64], all: &[ZeroOrder], best: Option<usize>) -> Value {
+    (times.iter().zip(all).enumerate())
+        .map(|(k, (t, r))| {
+            json!({
+                "initial_time": t,
+                "status": status_name(r.status),
+                "message": (!r.message.is_empty()).then_some(&r.message),
+                "T": r.nominal.time,
+                "iterations": r.iterations.len(),
+                "best": best == Some(k),
+            })
+        })
+        .collect()
 }
 
 fn bounder_name(b: &Bounder) -> &'static str {

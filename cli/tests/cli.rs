@@ -1056,3 +1056,37 @@ fn sweeps_run_every_point_and_merge_by_point() {
     assert!(stderr.starts_with(&at), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `vitrum robust --starts 3` on the short move: one entry per start in
+/// `starts`, in the order of the initial times (the scenario's first), the
+/// kept one the solved start of lowest T, and the report's T its T.
+#[test]
+fn robust_starts_keep_the_solved_start_of_lowest_time() {
+    let dir = temp_dir("robust-starts");
+    let out = dir.join("out");
+    let (ok, _, stderr) = vitrum(&[
+        "robust",
+        "--scenario",
+        SHORT_MOVE,
+        "--starts",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let v = json_file(&out.join("robust.json"));
+    let starts = v["starts"].as_array().unwrap();
+    assert_eq!(starts.len(), 3);
+    let t = |s: &Value| s["T"].as_f64().unwrap();
+    let solved: Vec<&Value> = starts.iter().filter(|s| s["status"] == "solved").collect();
+    assert!(!solved.is_empty(), "{v}");
+    let best = starts
+        .iter()
+        .find(|s| s["best"] == true)
+        .expect("a kept start");
+    assert!(solved.iter().all(|s| t(best) <= t(s)), "{v}");
+    assert_eq!(v["T"].as_f64(), Some(t(best)));
+    let (ok, _, stderr) = vitrum(&["robust", "--starts", "0"]);
+    assert!(!ok && stderr.contains("not a number of starts"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -215,9 +215,12 @@ v = [[-20.0, 20.0], [-20.0, 20.0]]
 
     #[test]
     fn unknown_section_is_an_error() {
+        let d = parse_err(&format!("{MINIMAL}\n[observer]\ngain = 10\n"));
+        assert_eq!(d.field, "observer");
+        assert!(d.message.starts_with("unknown field `observer`"), "{d}");
         let d = parse_err(&format!("{MINIMAL}\n[mpc]\nhorizon = 10\n"));
-        assert_eq!(d.field, "mpc");
-        assert!(d.message.starts_with("unknown field `mpc`"), "{d}");
+        assert_eq!(d.field, "mpc.horizon");
+        assert!(d.message.starts_with("unknown field `horizon`"), "{d}");
     }
 
     #[test]

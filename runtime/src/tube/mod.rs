@@ -9,6 +9,7 @@
 
 pub mod bounder;
 pub mod lqr;
+pub mod multistart;
 pub mod ode;
 pub mod packed;
 pub mod propagate;
