@@ -87,14 +87,56 @@ fn ensure_font() -> Result<(), String> {
     }
 }
 
+/// What [`render`] draws: a figure of a known size on any plotters backend.
+pub trait Drawing {
+    /// Pixels (PNG) or user units (SVG).
+    const SIZE: (u32, u32);
+    /// Draws on `root`.
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static;
+}
+
+impl Drawing for Figure {
+    const SIZE: (u32, u32) = SIZE;
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self)
+    }
+}
+
+impl Drawing for PoseFigure {
+    /// Square: four panels of equal scale.
+    const SIZE: (u32, u32) = (SIZE.0, SIZE.0);
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), Box<dyn Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_poses(root, self)
+    }
+}
+
 /// Writes `figure` to `dir/stem.png` and `dir/stem.svg`; returns both paths.
-pub fn render(figure: &Figure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
+pub fn render<F: Drawing>(figure: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
     ensure_font()?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
     let fail = |path: &Path, e: Box<dyn Error>| format!("cannot draw `{}`: {e}", path.display());
-    draw(BitMapBackend::new(&png, SIZE).into_drawing_area(), figure).map_err(|e| fail(&png, e))?;
-    draw(SVGBackend::new(&svg, SIZE).into_drawing_area(), figure).map_err(|e| fail(&svg, e))?;
+    let png_area = BitMapBackend::new(&png, F::SIZE).into_drawing_area();
+    figure.draw_on(png_area).map_err(|e| fail(&png, e))?;
+    let svg_area = SVGBackend::new(&svg, F::SIZE).into_drawing_area();
+    figure.draw_on(svg_area).map_err(|e| fail(&svg, e))?;
     Ok(vec![png, svg])
 }
 
@@ -238,20 +280,6 @@ pub struct PoseFigure {
     pub caption: String,
     /// The poses.
     pub poses: Vec<Pose>,
-}
-
-/// Writes `figure` to `dir/stem.png` and `dir/stem.svg`; returns both paths.
-pub fn render_poses(figure: &PoseFigure, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, String> {
-    ensure_font()?;
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    let fail = |path: &Path, e: Box<dyn Error>| format!("cannot draw `{}`: {e}", path.display());
-    let size = (SIZE.0, SIZE.0);
-    draw_poses(BitMapBackend::new(&png, size).into_drawing_area(), figure)
-        .map_err(|e| fail(&png, e))?;
-    draw_poses(SVGBackend::new(&svg, size).into_drawing_area(), figure)
-        .map_err(|e| fail(&svg, e))?;
-    Ok(vec![png, svg])
 }
 
 fn draw_poses<DB: DrawingBackend>(

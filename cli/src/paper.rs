@@ -137,11 +137,7 @@ fn paper<M: Model + Sync>(
     write(&path, &(text + "\n"))?;
     written.push(path);
     if let Some(run) = campaigns[1].drawn.first() {
-        written.extend(figures::render_poses(
-            &fig2(&model, run),
-            &args.out,
-            "fig2_arm",
-        )?);
+        written.extend(figures::render(&fig2(&model, run), &args.out, "fig2_arm")?);
     }
     for (stem, figure) in paper_figures(&model, &spec, &nominal, &tube, &campaigns) {
         written.extend(figures::render(&figure, &args.out, stem)?);

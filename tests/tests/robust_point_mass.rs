@@ -148,8 +148,8 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
 
 /// The robust MPC from the zero-order tube: without noise every re-plan
 /// starts a smaller tube (Q = εI at the measured state) and is used, so it
-/// arrives earlier than the first tube's law (by 0.6 %, a third of the
-/// tube's price over the nominal optimum); under every kind of noise, in
+/// arrives earlier than the first tube's law (by more than 0.3 %), though
+/// not before the nominal optimum; under every kind of noise, in
 /// 100 runs, no run leaves the tube it is in or violates a bound, no run
 /// arrives later than the first tube, and the median run arrives earlier
 /// (most re-plans under noise are not used: from a state the noise has

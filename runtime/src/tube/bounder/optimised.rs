@@ -42,9 +42,9 @@ pub struct OptimisedSettings {
     pub seed: u64,
 }
 
-/// The default search: on the youBot's tubes, more starts and steps
-/// (3 eigenvector and 6 random starts, 60 steps) find the same maxima to
-/// 6 digits at 5 times the cost (`models/benches/bounder.rs`).
+/// The default search: on the youBot's tubes the wider search of
+/// `models/benches/bounder.rs` (3 eigenvector and 6 random starts, 60
+/// steps) finds the same maxima (bench/README.md).
 impl Default for OptimisedSettings {
     fn default() -> Self {
         OptimisedSettings {
