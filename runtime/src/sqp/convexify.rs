@@ -107,7 +107,7 @@ impl Convexifier {
 
     /// Whether the matrix with these entry values is positive definite.
     fn is_positive_definite(&mut self, values: &[f64]) -> bool {
-        self.pattern.set(values);
+        self.pattern.set(values.iter().copied());
         let m = self.pattern.matrix();
         let a = SparseColMatRef::new(
             SymbolicSparseColMatRef::new_checked(m.n, m.n, &m.colptr, None, &m.rowval),
