@@ -111,7 +111,8 @@ pub fn first_nominal<M: Model>(
     settings: &ZeroOrderSettings,
 ) -> Result<NominalSolution, String> {
     eprintln!("the first nominal plan …");
-    let first = solve_nominal(model, spec.clone(), None, &settings.sqp, 1, |_| {});
+    let first = solve_nominal(model, spec.clone(), None, &settings.sqp, 1, |_| {})
+        .map_err(|e| e.to_string())?;
     if first.status != SqpStatus::Solved {
         return Err(format!("the first nominal plan failed: {}", first.message));
     }

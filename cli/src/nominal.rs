@@ -131,7 +131,8 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         if !parallel {
             progress(log)
         }
-    });
+    })
+    .map_err(|e| e.to_string())?;
     let solve_seconds = started.elapsed().as_secs_f64();
     if parallel {
         print_starts(&result);

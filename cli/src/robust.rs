@@ -87,7 +87,8 @@ fn solve<M: Model + Sync>(
         bounder_name(&settings.bounder)
     );
     eprintln!("nominal optimum of the same scenario …");
-    let nominal = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {});
+    let nominal = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {})
+        .map_err(|e| e.to_string())?;
     let t_nominal = (nominal.status == SqpStatus::Solved).then_some(nominal.time);
     eprintln!(
         "  T_nominal = {}",

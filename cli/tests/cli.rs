@@ -220,7 +220,7 @@ fn nominal_writes_json_csv_and_figures() {
     ]);
     assert!(!ok && !stderr.contains("panicked"), "{stderr}");
     assert!(
-        stderr.contains("short.json: nodes.s has 10 entries, the problem needs 11"),
+        stderr.contains("short.json: nodes.s: needs 11 rows (one per node), got 10"),
         "{stderr}"
     );
     assert!(!refused.join("nominal.json").exists());

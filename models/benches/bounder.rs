@@ -44,7 +44,8 @@ fn nodes(m: &mut M) -> Vec<Vec<f64>> {
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml")
             .expect("built-in scenario");
     let spec = scenario.resolve(m).expect("built-in scenario resolves");
-    solve_nominal(m, spec, None, &SqpSettings::default(), 1, |_| {}).node_s
+    let solution = solve_nominal(m, spec, None, &SqpSettings::default(), 1, |_| {});
+    solution.expect("the built-in scenario is valid").node_s
 }
 
 /// A tube shape of the case study's size (row-major NS × NS).

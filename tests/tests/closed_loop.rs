@@ -24,7 +24,7 @@ fn case_study(
     let (mut spec, mut settings) = scenario.resolve_robust(&mut model).unwrap();
     spec.steps_per_piece = steps;
     settings.sqp.tolerance = tolerance;
-    let first = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {});
+    let first = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {}).unwrap();
     assert_eq!(first.status, SqpStatus::Solved, "{}", first.message);
     (model, spec, settings, first)
 }

@@ -33,7 +33,7 @@ fn multistart(
     times: &[f64],
     settings: &SqpSettings,
 ) -> MultiStart {
-    solve_multistart(m, spec, from_times(times), settings, 1, |_, _| {})
+    solve_multistart(m, spec, from_times(times), settings, 1, |_, _| {}).unwrap()
 }
 
 #[test]
@@ -52,7 +52,7 @@ fn the_best_start_is_never_worse_than_any_start_solved_alone() {
     for (i, &t0) in times.iter().enumerate() {
         let mut alone = spec.clone();
         alone.initial_time = t0;
-        let alone = solve_nominal(&m, alone, None, &settings, 1, |_| {});
+        let alone = solve_nominal(&m, alone, None, &settings, 1, |_| {}).unwrap();
         let report = &multi.starts[i];
         assert_eq!(report.initial_time, t0);
         assert!(!report.from_guess);
@@ -123,7 +123,7 @@ fn no_start_solved_is_a_status_with_the_reason() {
     let defect = |t0: f64| {
         let mut s = spec.clone();
         s.initial_time = t0;
-        solve_nominal(&m, s, None, &settings, 1, |_| {}).max_defect
+        (solve_nominal(&m, s, None, &settings, 1, |_| {}).unwrap()).max_defect
     };
     for (i, &t0) in times.iter().enumerate() {
         if multi.starts[i].status == multi.best.status {
@@ -181,7 +181,7 @@ fn listed_starts_are_read_and_bad_ones_are_located() {
     assert_eq!(found[0].field, "transcription.starts");
     let message = &found[0].message;
     assert!(
-        message.contains("needs at least one initial time"),
+        message.contains("needs at least 1 initial time, got 0"),
         "{message}"
     );
 }

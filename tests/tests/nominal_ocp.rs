@@ -15,20 +15,19 @@ vitrum::model! {
 const FREE: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
 
 fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, pieces: usize) -> OcpSpec {
-    OcpSpec {
-        initial: initial.to_vec(),
-        target: target.to_vec(),
-        theta: vec![FREE],
-        theta_dot: vec![FREE],
-        u: vec![FREE],
-        v: vec![(-v, v)],
-        time: (0.1, 20.0),
-        pieces,
-        steps_per_piece: 4,
-        path_constraints: PathConstraints::Nodes,
-        initial_time: 1.5,
-        backoffs: None,
-    }
+    OcpSpec::builder()
+        .initial(initial)
+        .target(target)
+        .theta([FREE])
+        .u([FREE])
+        .v([(-v, v)])
+        .time((0.1, 20.0))
+        .pieces(pieces)
+        .steps_per_piece(4)
+        .path_constraints(PathConstraints::Nodes)
+        .initial_time(1.5)
+        .build(&PointMass::default())
+        .unwrap()
 }
 
 /// Double integrator in (θ̇, u): rest to rest over distance d with |u̇| ≤ 1
@@ -53,7 +52,7 @@ fn double_integrator(settings: &SqpSettings) {
         1.0,
         20,
     );
-    let sol = solve_nominal(&m, problem, None, settings, 4, |_| {});
+    let sol = solve_nominal(&m, problem, None, settings, 4, |_| {}).unwrap();
     assert_eq!(
         sol.status,
         SqpStatus::Solved,
@@ -90,7 +89,7 @@ fn triple_integrator_time_matches_the_closed_form() {
     let (d, jerk) = (1.0, 2.5);
     let m = PointMass::default();
     let problem = spec([Some(0.0); 3], [Some(d), Some(0.0), Some(0.0)], jerk, 20);
-    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |_| {});
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 4, |_| {}).unwrap();
     assert_eq!(sol.status, SqpStatus::Solved, "{}", sol.message);
     let t_star = (32.0 * d / jerk).cbrt();
     assert!(
@@ -106,7 +105,7 @@ fn triple_integrator_time_matches_the_closed_form() {
 fn an_infeasible_problem_reports_infeasible() {
     let m = PointMass::default();
     let mut problem = spec([Some(0.0); 3], [Some(1.0), Some(0.0), Some(0.0)], 1.0, 10);
-    problem.time = (0.1, 0.5);
-    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 1, |_| {});
+    (problem.time, problem.initial_time) = ((0.1, 0.5), 0.5);
+    let sol = solve_nominal(&m, problem, None, &SqpSettings::default(), 1, |_| {}).unwrap();
     assert_eq!(sol.status, SqpStatus::Infeasible, "{}", sol.message);
 }

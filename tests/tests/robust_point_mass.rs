@@ -31,20 +31,17 @@ vitrum::model! {
 }
 
 fn spec() -> OcpSpec {
-    OcpSpec {
-        initial: vec![Some(0.0); 3],
-        target: vec![Some(1.0), Some(0.0), Some(0.0)],
-        theta: vec![(-1.0, 1.5)],
-        theta_dot: vec![(f64::NEG_INFINITY, f64::INFINITY)],
-        u: vec![(-0.5, 0.5)],
-        v: vec![(-1.0, 1.0)],
-        time: (0.1, 20.0),
-        pieces: 10,
-        steps_per_piece: 10,
-        path_constraints: PathConstraints::Steps,
-        initial_time: 4.0,
-        backoffs: None,
-    }
+    OcpSpec::builder()
+        .initial([0.0; 3])
+        .target([1.0, 0.0, 0.0])
+        .theta([(-1.0, 1.5)])
+        .u([(-0.5, 0.5)])
+        .v([(-1.0, 1.0)])
+        .time((0.1, 20.0))
+        .path_constraints(PathConstraints::Steps)
+        .initial_time(4.0)
+        .build(&PointMass::default())
+        .unwrap()
 }
 
 fn settings(qw: f64) -> ZeroOrderSettings {
@@ -80,7 +77,7 @@ fn settings(qw: f64) -> ZeroOrderSettings {
 #[test]
 fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
     let model = PointMass::default();
-    let nominal = solve_nominal(&model, spec(), None, &SqpSettings::default(), 1, |_| {});
+    let nominal = solve_nominal(&model, spec(), None, &SqpSettings::default(), 1, |_| {}).unwrap();
     assert_eq!(nominal.status, SqpStatus::Solved, "{}", nominal.message);
     let mut times = Vec::new();
     for qw in [1e-4, 1e-3] {
@@ -190,7 +187,8 @@ fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
         &SqpSettings::default(),
         1,
         |_| {},
-    );
+    )
+    .unwrap();
     assert!(
         nominal.time < quiet.arrival && quiet.arrival < 0.997 * open.arrival(),
         "the re-planned tubes must gain time, not beat the nominal optimum: {} against {} (nominal {})",

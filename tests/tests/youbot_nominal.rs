@@ -46,7 +46,7 @@ fn solve_with(
         )
         .unwrap()
     });
-    let sol = solve_nominal(&m, spec, guess, &SqpSettings::default(), 10, |_| {});
+    let sol = solve_nominal(&m, spec, guess, &SqpSettings::default(), 10, |_| {}).unwrap();
     (m, sol)
 }
 
@@ -209,7 +209,7 @@ fn a_time_bound_below_the_minimum_time_is_reported_infeasible() {
     spec.path_constraints = PathConstraints::Nodes;
     spec.time = (0.05, 0.6);
     spec.initial_time = 0.5;
-    let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {});
+    let sol = solve_nominal(&m, spec, None, &SqpSettings::default(), 10, |_| {}).unwrap();
     assert_eq!(sol.status, SqpStatus::Infeasible, "{}", sol.message);
     assert!((sol.time - 0.6).abs() < 1e-9, "T = {}", sol.time);
     assert!(sol.max_defect > 1e-2, "defect {}", sol.max_defect);

@@ -6,8 +6,9 @@
 //! ordinary [`solve_nominal`], so start i ends exactly where a single solve
 //! from it ends, and the result does not depend on the threads' schedule.
 
+use super::check::{self, SpecError};
 use super::problem::{Bound, Guess, OcpSpec};
-use super::solution::{NominalSolution, solve_nominal};
+use super::solution::{NominalSolution, solve_valid};
 use crate::Model;
 use crate::sqp::{IterationLog, SqpSettings, SqpStatus};
 use rayon::prelude::*;
@@ -104,9 +105,9 @@ pub fn spread_initial_times(t0: f64, (lo, hi): Bound, k: usize) -> Vec<f64> {
 /// infeasible, then numerical error) of smallest continuity defect, with a
 /// message that says so. `log` receives each start's index and iterations.
 ///
-/// # Panics
-///
-/// If `starts` is empty.
+/// `Err` only for bad input, as [`solve_nominal`](super::solve_nominal):
+/// the spec, a start (`starts[i]`: an initial time outside `spec.time`, a
+/// guess that does not fit), no start at all, no substep.
 pub fn solve_multistart<M: Model>(
     model: &M,
     spec: &OcpSpec,
@@ -114,8 +115,31 @@ pub fn solve_multistart<M: Model>(
     settings: &SqpSettings,
     substeps: usize,
     log: impl Fn(usize, &IterationLog) + Sync,
-) -> MultiStart {
-    assert!(!starts.is_empty(), "a multi-start needs a start");
+) -> Result<MultiStart, SpecError> {
+    spec.validate(model)?;
+    let mut found = Vec::new();
+    check::at_least_one(&mut found, "starts", starts.len(), "start");
+    check::at_least_one(&mut found, "substeps", substeps, "substep");
+    for (i, start) in starts.iter().enumerate() {
+        match start {
+            Start::InitialTime(t) => check::within(
+                &mut found,
+                format!("starts[{i}]"),
+                (*t, None),
+                "time",
+                spec.time,
+            ),
+            Start::Guess(g) => {
+                if let Err(e) = g.fits(spec, M::NS, M::NQ) {
+                    found.push(SpecError {
+                        field: format!("starts[{i}].{}", e.field),
+                        problem: e.problem,
+                    });
+                }
+            }
+        }
+    }
+    SpecError::first(found)?;
     let (solutions, starts): (Vec<NominalSolution>, Vec<StartReport>) = starts
         .into_par_iter()
         .enumerate()
@@ -130,7 +154,7 @@ pub fn solve_multistart<M: Model>(
                 Start::Guess(g) => Some(g),
             };
             let started = Instant::now();
-            let solution = solve_nominal(model, spec, guess, settings, substeps, |l| log(i, l));
+            let solution = solve_valid(model, spec, guess, settings, substeps, |l| log(i, l));
             let report = StartReport {
                 initial_time,
                 from_guess,
@@ -157,11 +181,11 @@ pub fn solve_multistart<M: Model>(
             best.message
         );
     }
-    MultiStart {
+    Ok(MultiStart {
         best,
         winner,
         starts,
-    }
+    })
 }
 
 /// Orders solutions best first: by status, then solved ones by T and the

@@ -4,6 +4,8 @@
 //! `s(T) = s_T`, bounds on θ, u, v and T, and the model's smooth constraint
 //! pieces `c(s) ≤ 0`.
 
+use super::check::{self, SpecError};
+
 /// Where the path constraints — the model's pieces `c(s) ≤ 0` and the
 /// bounds of θ, θ̇, u — are imposed. The bounds always hold at the nodes,
 /// where the states are variables.
@@ -25,6 +27,11 @@ pub enum PathConstraints {
 pub type Bound = (f64, f64);
 
 /// A fully resolved nominal OCP for a model with `NQ` coordinates.
+///
+/// Built and checked by [`OcpSpec::builder`] (or from a scenario file by
+/// [`Scenario::resolve`](crate::scenario::Scenario::resolve));
+/// [`solve_nominal`](super::solve_nominal) checks it again
+/// ([`OcpSpec::validate`]), so a spec written field by field is checked too.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpSpec {
     /// Initial state s₀ = (θ, θ̇, u) (NS entries); `None` leaves a component
@@ -73,6 +80,18 @@ pub struct Backoffs {
 }
 
 impl OcpSpec {
+    /// The default bounds of the final time T (s).
+    pub const DEFAULT_TIME: Bound = (0.05, 10.0);
+    /// The paper's number N of pieces.
+    pub const DEFAULT_PIECES: usize = 10;
+    /// The paper's RK4 steps per piece.
+    pub const DEFAULT_STEPS_PER_PIECE: usize = 10;
+
+    /// The default guess of T: 1 s, clamped into the bounds `time`.
+    pub fn default_initial_time((lo, hi): Bound) -> f64 {
+        1.0_f64.max(lo).min(hi)
+    }
+
     /// The bounds of each state component, in the order of s = (θ, θ̇, u).
     pub fn state_bounds(&self) -> Vec<Bound> {
         (self.theta.iter())
@@ -93,40 +112,9 @@ pub struct Guess {
     time: f64,
 }
 
-/// Why a [`Guess`] does not fit its problem.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum GuessError {
-    /// A list has the wrong length (`field` names it, as in `nominal.json`).
-    #[error("{field} has {got} entries, the problem needs {expected}")]
-    Length {
-        /// `nodes.s`, `nodes.s[k]`, `nodes.v` or `nodes.v[k]`.
-        field: String,
-        /// Entries given.
-        got: usize,
-        /// Entries needed.
-        expected: usize,
-    },
-    /// A value is NaN or infinite.
-    #[error("{field} is not finite")]
-    NotFinite {
-        /// Where.
-        field: String,
-    },
-    /// T is outside its bounds.
-    #[error("T = {time} is outside its bounds [{lo}, {hi}]")]
-    Time {
-        /// The guess.
-        time: f64,
-        /// Lower bound.
-        lo: f64,
-        /// Upper bound.
-        hi: f64,
-    },
-}
-
 impl Guess {
     /// A guess for `spec` with `ns` states and `nq` controls per node;
-    /// checks every length and value.
+    /// checks every length and value ([`Guess::fits`]).
     pub fn new(
         spec: &OcpSpec,
         ns: usize,
@@ -134,17 +122,24 @@ impl Guess {
         s: Vec<Vec<f64>>,
         v: Vec<Vec<f64>>,
         time: f64,
-    ) -> Result<Guess, GuessError> {
-        check_rows("nodes.s", &s, spec.pieces + 1, ns)?;
-        check_rows("nodes.v", &v, spec.pieces, nq)?;
-        let (lo, hi) = spec.time;
-        if !time.is_finite() {
-            return Err(GuessError::NotFinite { field: "T".into() });
-        }
-        if !(lo..=hi).contains(&time) {
-            return Err(GuessError::Time { time, lo, hi });
-        }
-        Ok(Guess { s, v, time })
+    ) -> Result<Guess, SpecError> {
+        let guess = Guess { s, v, time };
+        guess.fits(spec, ns, nq)?;
+        Ok(guess)
+    }
+
+    /// `Ok` if the guess fits `spec` with `ns` states and `nq` controls per
+    /// node: N + 1 finite states (`nodes.s`, as in `nominal.json`), N finite
+    /// controls (`nodes.v`), T within its bounds; else the first problem.
+    pub fn fits(&self, spec: &OcpSpec, ns: usize, nq: usize) -> Result<(), SpecError> {
+        let mut found = Vec::new();
+        let (nodes, pieces) = (spec.pieces + 1, spec.pieces);
+        let states = ("rows (one per node)", "entries (one per state component)");
+        let controls = ("rows (one per piece)", "entries (one per control)");
+        check::rows(&mut found, "nodes.s", &self.s, (nodes, ns), states);
+        check::rows(&mut found, "nodes.v", &self.v, (pieces, nq), controls);
+        check::within(&mut found, "T".into(), (self.time, None), "time", spec.time);
+        SpecError::first(found)
     }
 
     /// Node states s₀…s_N.
@@ -161,28 +156,6 @@ impl Guess {
     pub fn time(&self) -> f64 {
         self.time
     }
-}
-
-fn check_rows(field: &str, rows: &[Vec<f64>], n: usize, width: usize) -> Result<(), GuessError> {
-    let length = |field: String, got, expected| GuessError::Length {
-        field,
-        got,
-        expected,
-    };
-    if rows.len() != n {
-        return Err(length(field.into(), rows.len(), n));
-    }
-    for (k, row) in rows.iter().enumerate() {
-        if row.len() != width {
-            return Err(length(format!("{field}[{k}]"), row.len(), width));
-        }
-        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
-            return Err(GuessError::NotFinite {
-                field: format!("{field}[{k}][{i}]"),
-            });
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -214,20 +187,23 @@ mod tests {
         let err = Guess::new(&spec(), 3, 1, s[..2].to_vec(), v.clone(), 1.0).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "nodes.s has 2 entries, the problem needs 3"
+            "nodes.s: needs 3 rows (one per node), got 2"
         );
         let mut wide = v.clone();
         wide[1].push(0.0);
         let err = Guess::new(&spec(), 3, 1, s.clone(), wide, 1.0).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "nodes.v[1] has 2 entries, the problem needs 1"
+            "nodes.v[1]: needs 1 entries (one per control), got 2"
         );
         let mut nan = s.clone();
         nan[2][1] = f64::NAN;
         let err = Guess::new(&spec(), 3, 1, nan, v.clone(), 1.0).unwrap_err();
-        assert_eq!(err.to_string(), "nodes.s[2][1] is not finite");
+        assert_eq!(
+            err.to_string(),
+            "nodes.s[2][1]: must be a finite number, got NaN"
+        );
         let err = Guess::new(&spec(), 3, 1, s, v, 20.0).unwrap_err();
-        assert_eq!(err.to_string(), "T = 20 is outside its bounds [0.1, 10]");
+        assert_eq!(err.to_string(), "T: 20 is outside time = [0.1, 10]");
     }
 }

@@ -1,5 +1,6 @@
 //! Solving the nominal OCP, and checking the solution between the nodes.
 
+use super::check::{self, SpecError};
 use super::problem::{Bound, Guess, OcpSpec};
 use super::transcription::MultipleShooting;
 use crate::Model;
@@ -133,8 +134,34 @@ impl BetweenNodes {
 }
 
 /// Solves the nominal OCP, from `guess` if given, and re-simulates the
-/// result with `substeps` RK4 steps per integrator step.
+/// result with `substeps` RK4 steps per integrator step; `log` sees every
+/// SQP iteration.
+///
+/// `Err` only for bad input: a spec that [`OcpSpec::validate`] refuses for
+/// `model`, a guess that does not [fit](Guess::fits) it, or no substep. A
+/// solve that fails is `Ok`, with its [`NominalSolution::status`] and
+/// message.
 pub fn solve_nominal<M: Model>(
+    model: &M,
+    spec: OcpSpec,
+    guess: Option<Guess>,
+    settings: &SqpSettings,
+    substeps: usize,
+    log: impl FnMut(&IterationLog),
+) -> Result<NominalSolution, SpecError> {
+    spec.validate(model)?;
+    if let Some(guess) = &guess {
+        guess.fits(&spec, M::NS, M::NQ)?;
+    }
+    let mut found = Vec::new();
+    check::at_least_one(&mut found, "substeps", substeps, "substep");
+    SpecError::first(found)?;
+    Ok(solve_valid(model, spec, guess, settings, substeps, log))
+}
+
+/// [`solve_nominal`] of a spec and guess known to be valid (checked, or
+/// derived from a checked spec by the crate's schemes).
+pub(crate) fn solve_valid<M: Model>(
     model: &M,
     spec: OcpSpec,
     guess: Option<Guess>,

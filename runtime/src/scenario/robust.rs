@@ -12,6 +12,7 @@
 use super::validate::Errors;
 use super::{Scenario, ScenarioError};
 use crate::Model;
+use crate::ocp::check;
 use crate::ocp::{Bound, OcpSpec};
 use crate::sqp::SqpSettings;
 use crate::tube::bounder::{Bounder, OptimisedSettings};
@@ -153,12 +154,7 @@ impl Scenario {
                 format!("needs 0 ≤ β < inf, got {}", r.inflation),
             );
         }
-        if r.substeps < 1 {
-            errors.at_value(
-                "robust.substeps".into(),
-                "needs at least 1 step, got 0".into(),
-            );
-        }
+        check::at_least_one(&mut errors, "robust.substeps", r.substeps, "step");
         for (name, (lo, hi)) in [("lambda", r.lambda), ("kappa", r.kappa)] {
             if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
                 errors.at_value(
@@ -193,12 +189,13 @@ impl Scenario {
                 format!("needs 0 < tolerance < inf, got {}", r.time_tolerance),
             );
         }
-        if r.max_iterations < 1 {
-            errors.at_value(
-                "robust.max_iterations".into(),
-                "needs at least 1 iteration, got 0".into(),
-            );
-        }
+        let iterations = r.max_iterations;
+        check::at_least_one(
+            &mut errors,
+            "robust.max_iterations",
+            iterations,
+            "iteration",
+        );
         errors.finish()?;
         let bounder = match r.bounder {
             BounderName::Optimised => Bounder::Optimised(OptimisedSettings::default()),

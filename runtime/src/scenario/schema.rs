@@ -4,7 +4,7 @@
 use super::Origin;
 use super::RobustTable;
 use super::visitors::{bound, bound_list, entries, optional_bound_list, optional_entries};
-use crate::ocp::{Bound, PathConstraints};
+use crate::ocp::{Bound, OcpSpec, PathConstraints};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -128,9 +128,9 @@ impl Default for Transcription {
     /// The paper's: N = 10 pieces of 10 RK4 steps, constraints at the nodes.
     fn default() -> Self {
         Self {
-            pieces: 10,
+            pieces: OcpSpec::DEFAULT_PIECES,
             integrator: Integrator::Rk4,
-            steps_per_piece: 10,
+            steps_per_piece: OcpSpec::DEFAULT_STEPS_PER_PIECE,
             path_constraints: PathConstraints::Nodes,
             initial_time: None,
             starts: None,
@@ -148,5 +148,5 @@ pub enum Integrator {
 }
 
 fn default_time() -> Bound {
-    (0.05, 10.0)
+    OcpSpec::DEFAULT_TIME
 }

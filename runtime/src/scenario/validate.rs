@@ -5,20 +5,23 @@ use super::diagnostic::{Diagnostic, ScenarioError};
 use super::key_path::span_of;
 use super::{BoundaryState, Origin, Scenario, Torque};
 use crate::model::{Model, Parameters};
-use crate::ocp::{Bound, OcpSpec};
+use crate::ocp::check::{self, PER_COORDINATE, Problem, Report, STATE_PARTS};
+use crate::ocp::{OcpSpec, holding_torques};
 use toml::de::DeTable;
 
 impl Scenario {
     /// Applies the scenario to `model` and checks it, giving the nominal OCP.
     ///
     /// Sets the `[parameters]` overrides on the model's current parameters,
-    /// resolves `"gravity-holding"` torques as `u = −h(θ, 0)` (w = 0), and
-    /// checks that every vector has NQ entries, every bound is non-empty, the
-    /// time bounds are positive and finite, `pieces` and `steps_per_piece`
-    /// are ≥ 1, so is `mpc.replan_every`, `initial_time` and every entry of a non-empty `starts` lie
-    /// within `bounds.time`, the fixed entries of both boundary states lie
-    /// within the θ, θ̇ and u bounds, and a boundary state without free
-    /// entries satisfies the model's smooth constraint pieces `c(s, 0) ≤ 0`.
+    /// resolves `"gravity-holding"` torques as `u = −h(θ, 0)` (w = 0,
+    /// [`holding_torques`]), and checks — by the checks of
+    /// [`OcpSpec::validate`] — that every vector has NQ entries, every bound
+    /// is non-empty, the time bounds are positive and finite, `pieces` and
+    /// `steps_per_piece` are ≥ 1, so is `mpc.replan_every`, `initial_time`
+    /// and every entry of a non-empty `starts` lie within `bounds.time`, the
+    /// fixed entries of both boundary states lie within the θ, θ̇ and u
+    /// bounds, and a boundary state without free entries satisfies the
+    /// model's smooth constraint pieces `c(s, 0) ≤ 0`.
     /// Whether `model` is the model the scenario names is the caller's
     /// business.
     ///
@@ -51,7 +54,7 @@ impl Scenario {
         for (name, &value) in &self.parameters {
             let field = format!("parameters.{name}");
             if !value.is_finite() {
-                errors.at_value(field, format!("must be a finite number, got {value}"));
+                errors.report(field, Problem::NotFinite(value));
             } else if !model.params_mut().set_by_name(name, value) {
                 let known = <M::Params as Parameters>::NAMES.join(", ");
                 errors.at_key(
@@ -65,68 +68,47 @@ impl Scenario {
         }
 
         for (name, state) in [("initial", &self.initial), ("target", &self.target)] {
-            errors.values(&format!("{name}.theta"), &state.theta, nq);
+            let entries = |errors: &mut Errors, part: &str, x: &[Option<f64>]| {
+                check::entries(errors, &format!("{name}.{part}"), x, nq, PER_COORDINATE)
+            };
+            entries(&mut errors, "theta", &state.theta);
             if let Some(theta_dot) = &state.theta_dot {
-                errors.values(&format!("{name}.theta_dot"), theta_dot, nq);
+                entries(&mut errors, "theta_dot", theta_dot);
             }
             if let Torque::Values(u) = &state.u {
-                errors.values(&format!("{name}.u"), u, nq);
+                entries(&mut errors, "u", u);
             }
         }
 
         let b = &self.bounds;
-        errors.bounds("bounds.theta", &b.theta, nq);
+        check::bounds(&mut errors, "bounds.theta", &b.theta, nq);
         if let Some(theta_dot) = &b.theta_dot {
-            errors.bounds("bounds.theta_dot", theta_dot, nq);
+            check::bounds(&mut errors, "bounds.theta_dot", theta_dot, nq);
         }
-        errors.bounds("bounds.u", &b.u, nq);
-        errors.bounds("bounds.v", &b.v, nq);
-        let (t_lo, t_hi) = b.time;
-        if !(t_lo > 0.0 && t_lo <= t_hi && t_hi.is_finite()) {
-            errors.at_value(
-                "bounds.time".into(),
-                format!("the final time needs 0 < lo ≤ hi < inf, got [{t_lo}, {t_hi}]"),
-            );
-        }
+        check::bounds(&mut errors, "bounds.u", &b.u, nq);
+        check::bounds(&mut errors, "bounds.v", &b.v, nq);
+        check::time_bounds(&mut errors, "bounds.time", b.time);
 
         let tr = &self.transcription;
-        if tr.pieces < 1 {
-            errors.at_value(
-                "transcription.pieces".into(),
-                "needs at least 1 piece, got 0".into(),
-            );
-        }
-        if tr.steps_per_piece < 1 {
-            errors.at_value(
-                "transcription.steps_per_piece".into(),
-                "needs at least 1 step, got 0".into(),
-            );
-        }
-        let initial_time = tr.initial_time.unwrap_or(1.0_f64.max(t_lo).min(t_hi));
+        check::at_least_one(&mut errors, "transcription.pieces", tr.pieces, "piece");
+        let steps = tr.steps_per_piece;
+        check::at_least_one(&mut errors, "transcription.steps_per_piece", steps, "step");
+        let initial_time =
+            (tr.initial_time).unwrap_or_else(|| OcpSpec::default_initial_time(b.time));
         let given = tr
             .initial_time
             .map(|t| ("transcription.initial_time".to_owned(), t));
         let listed = (tr.starts.iter().flatten().enumerate())
             .map(|(i, &t)| (format!("transcription.starts[{i}]"), t));
         for (field, t) in given.into_iter().chain(listed) {
-            if !(t_lo <= t && t <= t_hi) {
-                errors.at_value(
-                    field,
-                    format!("{t} is outside bounds.time = [{t_lo}, {t_hi}]"),
-                );
-            }
+            check::within(&mut errors, field, (t, None), "bounds.time", b.time);
         }
-        if self.mpc.replan_every < 1 {
-            errors.at_value(
-                "mpc.replan_every".into(),
-                "needs at least 1 piece between re-plans, got 0".into(),
-            );
-        }
-        if tr.starts.as_ref().is_some_and(Vec::is_empty) {
-            errors.at_value(
-                "transcription.starts".into(),
-                "needs at least one initial time, got none".into(),
-            );
+        let replan_every = self.mpc.replan_every;
+        let between = "piece between re-plans";
+        check::at_least_one(&mut errors, "mpc.replan_every", replan_every, between);
+        if let Some(starts) = &tr.starts {
+            let field = "transcription.starts";
+            check::at_least_one(&mut errors, field, starts.len(), "initial time");
         }
         errors.finish()?;
 
@@ -141,28 +123,16 @@ impl Scenario {
             ("initial", &self.initial, &initial),
             ("target", &self.target, &target),
         ] {
-            let parts = [("theta", &b.theta), ("theta_dot", &theta_dot), ("u", &b.u)];
-            for (block, (part, bounds)) in parts.into_iter().enumerate() {
-                for (i, &(lo, hi)) in bounds.iter().enumerate() {
-                    let Some(x) = s[block * nq + i] else { continue };
-                    if !(lo <= x && x <= hi) {
-                        let how = match (part, &state.u, &state.theta_dot) {
-                            ("u", Torque::GravityHolding, _) => {
-                                format!("{} (gravity-holding)", num(x))
-                            }
-                            ("theta_dot", _, None) => format!("{x} (the default)"),
-                            _ => format!("{x}"),
-                        };
-                        errors.at_value(
-                            format!("{name}.{part}[{i}]"),
-                            format!("{how} is outside bounds.{part}[{i}] = [{lo}, {hi}]"),
-                        );
-                    }
-                }
-            }
+            let origin = |block: usize| match (STATE_PARTS[block], &state.u, &state.theta_dot) {
+                ("u", Torque::GravityHolding, _) => Some("gravity-holding"),
+                ("theta_dot", _, None) => Some("the default"),
+                _ => None,
+            };
+            let bounds = [&b.theta[..], &theta_dot, &b.u];
+            check::state_within(&mut errors, name, s, bounds, "bounds.", origin);
             let fixed: Option<Vec<f64>> = s.iter().copied().collect();
             if let Some(s) = fixed {
-                errors.constraints(model, name, &s);
+                check::constraints_hold(&mut errors, model, name, &s);
             }
         }
         errors.finish()?;
@@ -219,48 +189,6 @@ impl<'a> Errors<'a> {
         self.push(field, message, true);
     }
 
-    fn len(&mut self, field: &str, len: usize, nq: usize, what: &str) -> bool {
-        if len != nq {
-            self.at_value(
-                field.into(),
-                format!("needs {nq} {what} (one per coordinate), got {len}"),
-            );
-        }
-        len == nq
-    }
-
-    fn values(&mut self, field: &str, x: &[Option<f64>], nq: usize) {
-        if self.len(field, x.len(), nq, "entries") {
-            for (i, x) in x.iter().enumerate() {
-                if let Some(x) = x
-                    && !x.is_finite()
-                {
-                    self.at_value(
-                        format!("{field}[{i}]"),
-                        format!("must be a finite number, got {x}"),
-                    );
-                }
-            }
-        }
-    }
-
-    fn bounds(&mut self, field: &str, bounds: &[Bound], nq: usize) {
-        if self.len(field, bounds.len(), nq, "bounds") {
-            for (i, &(lo, hi)) in bounds.iter().enumerate() {
-                let problem = if lo.is_nan() || hi.is_nan() {
-                    format!("a bound must not be NaN: [{lo}, {hi}]")
-                } else if lo > hi {
-                    format!("empty bound: lo = {lo} > hi = {hi}")
-                } else if lo == f64::INFINITY || hi == f64::NEG_INFINITY {
-                    format!("empty bound: [{lo}, {hi}]")
-                } else {
-                    continue;
-                };
-                self.at_value(format!("{field}[{i}]"), problem);
-            }
-        }
-    }
-
     /// `s = (θ, θ̇, u)` of a boundary state whose lengths have been checked
     /// (`None`: free); a gravity-holding u needs every θ fixed.
     fn boundary_state<M: Model>(
@@ -284,59 +212,15 @@ impl<'a> Errors<'a> {
                     ),
                 ),
                 None => {
-                    let mut at_rest = vec![0.0; M::NS];
-                    for (x, theta) in at_rest.iter_mut().zip(&state.theta) {
-                        *x = theta.unwrap_or_default();
-                    }
-                    let (w, mut h) = (vec![0.0; M::NW], vec![0.0; nq]);
-                    model.bias(&at_rest, &w, &mut h);
-                    for (u, h) in s[2 * nq..].iter_mut().zip(h) {
-                        *u = Some(-h);
+                    let theta: Vec<f64> = state.theta.iter().flatten().copied().collect();
+                    for (u, h) in s[2 * nq..].iter_mut().zip(holding_torques(model, &theta)) {
+                        *u = Some(h);
                     }
                 }
             },
             Torque::Values(u) => s[2 * nq..].copy_from_slice(u),
         }
         s
-    }
-
-    /// Checks `c(s, 0) ≤ 0` for every smooth constraint piece.
-    fn constraints<M: Model>(&mut self, model: &M, name: &str, s: &[f64]) {
-        let w = vec![0.0; M::NW];
-        let mut c = vec![0.0; M::CONSTRAINTS.len()];
-        model.constraints(s, &w, &mut c);
-        let (mut measure, mut bound) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
-        model.measures(s, &w, &mut measure);
-        model.bounds(s, &w, &mut bound);
-        // The pieces `sigma_x[++]`, `sigma_x[+-]`, … of the constraint
-        // `sigma_x` are adjacent: report each violated constraint once.
-        let base = |k: usize| {
-            M::CONSTRAINTS[k]
-                .split('[')
-                .next()
-                .unwrap_or(M::CONSTRAINTS[k])
-        };
-        let pieces: Vec<usize> = (0..c.len()).collect();
-        for group in pieces.chunk_by(|&a, &b| base(a) == base(b)) {
-            let violated: Vec<String> = group
-                .iter()
-                .filter(|&&k| c[k] > 0.0 || c[k].is_nan())
-                .map(|&k| format!("`{}` = {} > 0", M::CONSTRAINTS[k], num(c[k])))
-                .collect();
-            if violated.is_empty() {
-                continue;
-            }
-            let constraint = base(group[0]);
-            let detail = match M::MEASURES.iter().position(|m| *m == constraint) {
-                Some(k) => format!(" ({constraint} = {} > {})", num(measure[k]), num(bound[k])),
-                None => String::new(),
-            };
-            let violated = violated.join(" and ");
-            self.at_value(
-                name.into(),
-                format!("the {name} state violates {violated}{detail}"),
-            );
-        }
     }
 
     pub(super) fn finish(&mut self) -> Result<(), ScenarioError> {
@@ -348,13 +232,10 @@ impl<'a> Errors<'a> {
     }
 }
 
-/// A computed number, to 6 significant digits.
-fn num(x: f64) -> String {
-    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
-    if rounded == 0.0 || !rounded.is_finite() || (1e-4..1e9).contains(&rounded.abs()) {
-        format!("{rounded}")
-    } else {
-        format!("{rounded:e}")
+impl Report for Errors<'_> {
+    /// Places a shared check's problem at its field's value.
+    fn report(&mut self, field: String, problem: Problem) {
+        self.at_value(field, problem.to_string());
     }
 }
 
@@ -364,37 +245,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn nan_and_infinite_values_never_panic() {
-        let text = MINIMAL
-            .replace("[[-3.0, 3.0], [-3.0, 3.0]]", "[[-inf, inf], [nan, 3.0]]")
-            .replace(
-                "v = [[-20.0, 20.0], [-20.0, 20.0]]",
-                "v = [[inf, inf], [-20.0, 20.0]]",
-            );
-        let s = Scenario::from_toml_str(&format!("{text}time = [nan, nan]\n"), "s.toml").unwrap();
+    fn shared_checks_are_placed_in_the_file() {
+        let text = MINIMAL.replace("[[-3.0, 3.0], [-3.0, 3.0]]", "[[-inf, inf], [nan, 3.0]]");
+        let s = Scenario::from_toml_str(&text, "s.toml").unwrap();
         let mut errors = Errors::new(s.origin.as_ref());
-        errors.bounds("bounds.theta", &s.bounds.theta, 2);
-        errors.bounds("bounds.v", &s.bounds.v, 2);
-        let found: Vec<_> = errors
-            .found
-            .iter()
-            .map(|d| (d.field.as_str(), d.message.as_str()))
+        check::bounds(&mut errors, "bounds.theta", &s.bounds.theta, 2);
+        let found: Vec<_> = (errors.found.iter())
+            .map(|d| (d.field.as_str(), d.message.as_str(), d.location))
             .collect();
         assert_eq!(
             found,
-            [
-                ("bounds.theta[1]", "a bound must not be NaN: [NaN, 3]"),
-                ("bounds.v[0]", "empty bound: [inf, inf]"),
-            ]
+            [(
+                "bounds.theta[1]",
+                "a bound must not be NaN: [NaN, 3]",
+                Some((14, 23))
+            )]
         );
-        assert!(s.bounds.time.0.is_nan());
-    }
-
-    #[test]
-    fn numbers_are_short() {
-        assert_eq!(num(31638.123456), "31638.1");
-        assert_eq!(num(-4.699014525), "-4.69901");
-        assert_eq!(num(1.5e-12), "1.5e-12");
-        assert_eq!(num(0.0), "0");
     }
 }

@@ -26,7 +26,7 @@ use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
 use crate::Model;
-use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, piece_scales, solve_nominal};
+use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, piece_scales, solve_valid};
 use crate::sqp::{SqpSettings, SqpStatus};
 
 /// Settings of [`solve_zero_order`].
@@ -148,7 +148,7 @@ pub fn solve_zero_order<M: Model>(
     for iteration in 0..limit {
         let mut tightened = spec.clone();
         tightened.backoffs = Some(backoffs.clone());
-        let nominal = solve_nominal(model, tightened, guess.take(), &settings.sqp, 1, |_| {});
+        let nominal = solve_valid(model, tightened, guess.take(), &settings.sqp, 1, |_| {});
         let mut entry = ZeroOrderIteration {
             iteration,
             time: nominal.time,

@@ -1,0 +1,30 @@
+//! A pose held at rest: the boundary state most transfers start and end in.
+
+use crate::Model;
+
+/// The torques that hold the pose θ at rest, `u = −h(θ, θ̇ = 0)` (w = 0):
+/// with them `Γ θ̈ = h + u = 0`.
+///
+/// # Panics
+///
+/// If `theta` has not `M::NQ` entries.
+pub fn holding_torques<M: Model>(model: &M, theta: &[f64]) -> Vec<f64> {
+    let mut s = vec![0.0; M::NS];
+    s[..M::NQ].copy_from_slice(theta);
+    let mut h = vec![0.0; M::NQ];
+    model.bias(&s, &vec![0.0; M::NW], &mut h);
+    h.iter().map(|h| -h).collect()
+}
+
+/// The state s = (θ, 0, u) at rest in the pose θ, u the
+/// [`holding_torques`].
+///
+/// # Panics
+///
+/// If `theta` has not `M::NQ` entries.
+pub fn at_rest<M: Model>(model: &M, theta: &[f64]) -> Vec<f64> {
+    let mut s = theta.to_vec();
+    s.extend(vec![0.0; M::NQ]);
+    s.extend(holding_torques(model, theta));
+    s
+}
