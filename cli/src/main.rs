@@ -5,6 +5,7 @@ mod eval;
 mod expand;
 mod figures;
 mod merge;
+mod models;
 mod mpc;
 mod nominal;
 mod paper;
@@ -55,6 +56,9 @@ enum Command {
     /// The whole case study: both plans, the three controllers in closed
     /// loop under noise; write montecarlo.json, the figures and a report.
     Paper(paper::PaperArgs),
+    /// List the built-in models: name, states, inputs, disturbances,
+    /// constraint pieces.
+    Models,
     /// Print the Rust generated from a spec file, or its errors.
     Expand {
         /// The spec file.
@@ -72,6 +76,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => merge::run(&args),
         Command::Mpc(args) => mpc::run(&args),
         Command::Paper(args) => paper::run(&args),
+        Command::Models => models::run(),
         Command::Expand { spec } => expand::run(&spec),
     };
     match result {

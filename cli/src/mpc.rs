@@ -7,7 +7,7 @@
 
 use crate::controllers::{ControllerKind, build};
 use crate::report::status_name;
-use crate::scenario_file::{load_scenario, unknown_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use clap::Args;
 use serde_json::{Value, json};
 use std::io::{BufRead, Write};
@@ -30,10 +30,12 @@ pub struct MpcArgs {
 
 /// Runs `vitrum mpc` until stdin ends.
 pub fn run(args: &MpcArgs) -> Result<(), String> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    match scenario.model.as_str() {
-        "youbot-glass" => serve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, other)),
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+}
+
+impl ScenarioCommand for MpcArgs {
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String> {
+        serve(model, scenario, self)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name, tidy, write};
-use crate::scenario_file::{load_scenario, unknown_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use crate::starts::{chosen, parse_starts, print_starts, starts_json};
 use clap::Args;
 use serde_json::{Map, Value, json};
@@ -83,10 +83,12 @@ fn read_guess<M: Model>(path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
 
 /// Runs `vitrum nominal`.
 pub fn run(args: &NominalArgs) -> Result<(), String> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    match scenario.model.as_str() {
-        "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, other)),
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+}
+
+impl ScenarioCommand for NominalArgs {
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String> {
+        solve(model, scenario, self)
     }
 }
 

@@ -9,7 +9,7 @@ use crate::controllers::{
 };
 use crate::figures::{self, Bundle, Figure, Pose, PoseFigure};
 use crate::report::write;
-use crate::scenario_file::{load_scenario, unknown_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use crate::simulate::{summary_json, with_progress};
 use crate::{nominal, paper_report, robust};
 use clap::Args;
@@ -76,10 +76,12 @@ pub struct CaseStudy<'a> {
 
 /// Runs `vitrum paper`.
 pub fn run(args: &PaperArgs) -> Result<(), String> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    match scenario.model.as_str() {
-        "youbot-glass" => paper(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, other)),
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+}
+
+impl ScenarioCommand for PaperArgs {
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String> {
+        paper(model, scenario, self)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
-use crate::scenario_file::{load_scenario, unknown_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use crate::simulate::{summary_json, with_progress};
 use crate::starts::parse_starts;
 use clap::Args;
@@ -61,10 +61,12 @@ pub struct RobustArgs {
 
 /// Runs `vitrum robust`.
 pub fn run(args: &RobustArgs) -> Result<(), String> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    match scenario.model.as_str() {
-        "youbot-glass" => solve(vitrum_models::YoubotGlass::default(), &scenario, args),
-        other => Err(unknown_model(&scenario, other)),
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+}
+
+impl ScenarioCommand for RobustArgs {
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String> {
+        solve(model, scenario, self)
     }
 }
 

@@ -1,10 +1,11 @@
 //! Scenario files for the commands that solve one: the file given or the
-//! built-in case study, and the located error for a model that is not built
-//! in.
+//! built-in case study, and the command run on the model it names (the
+//! located error for a model that is not built in).
 
-use crate::view::BUILT_IN;
 use std::path::Path;
+use vitrum::Model;
 use vitrum::scenario::Scenario;
+use vitrum_models::WithModel;
 
 /// The name under which the built-in scenario is reported.
 const BUILT_IN_SCENARIO: &str = "youbot_glass.toml (built in)";
@@ -18,11 +19,28 @@ pub fn load_scenario(path: Option<&Path>) -> Result<Scenario, String> {
     .map_err(|e| e.to_string())
 }
 
-/// The located error for a `model = "…"` that is not built in.
-pub fn unknown_model(scenario: &Scenario, name: &str) -> String {
-    let message = format!(
-        "unknown model `{name}` (built-in models: {})",
-        BUILT_IN.join(", ")
-    );
-    scenario.error_at("model", message).to_string()
+/// A subcommand that runs on a scenario's model, whichever built-in it is.
+pub trait ScenarioCommand {
+    /// Runs on `model`, the built-in model `scenario` names.
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String>;
+}
+
+/// Runs `command` on the model `scenario` names; a name that is not a
+/// built-in model's is an error placed at `model = "…"` in the file.
+pub fn run_on_its_model(scenario: &Scenario, command: &impl ScenarioCommand) -> Result<(), String> {
+    vitrum_models::with_model(&scenario.model, OnModel { command, scenario })
+        .unwrap_or_else(|unknown| Err(scenario.error_at("model", unknown.to_string()).to_string()))
+}
+
+/// A [`ScenarioCommand`] with its scenario, as the registry's visitor.
+struct OnModel<'a, C> {
+    command: &'a C,
+    scenario: &'a Scenario,
+}
+
+impl<C: ScenarioCommand> WithModel for OnModel<'_, C> {
+    type Output = Result<(), String>;
+    fn run<M: Model + Clone + 'static>(self, model: M) -> Self::Output {
+        self.command.run(model, self.scenario)
+    }
 }

@@ -8,7 +8,7 @@ use crate::controllers::{ControllerKind, build};
 use crate::partial::{Campaign, Partial, PointRuns, digest};
 use crate::report::write;
 use crate::run_record::{RunRecord, ViolationRecord, noise_name};
-use crate::scenario_file::{load_scenario, unknown_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use crate::shard::Shard;
 use clap::Args;
 use serde_json::{Map, Value, json};
@@ -57,24 +57,21 @@ pub struct SimulateArgs {
 
 /// Runs `vitrum simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
-    let scenario = load_scenario(args.scenario.as_deref())?;
-    let sweep = match &args.sweep {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("cannot read the sweep file `{}`: {e}", path.display()))?;
-            let path = path.display().to_string();
-            Some(Sweep::from_toml_str(&text, &path).map_err(|e| e.to_string())?)
-        }
-        None => None,
-    };
-    match scenario.model.as_str() {
-        "youbot-glass" => simulate(
-            vitrum_models::YoubotGlass::default(),
-            &scenario,
-            sweep.as_ref(),
-            args,
-        ),
-        other => Err(unknown_model(&scenario, other)),
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+}
+
+impl ScenarioCommand for SimulateArgs {
+    fn run<M: Model + Clone + 'static>(&self, model: M, scenario: &Scenario) -> Result<(), String> {
+        let sweep = match &self.sweep {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("cannot read the sweep file `{}`: {e}", path.display()))?;
+                let path = path.display().to_string();
+                Some(Sweep::from_toml_str(&text, &path).map_err(|e| e.to_string())?)
+            }
+            None => None,
+        };
+        simulate(model, scenario, sweep.as_ref(), self)
     }
 }
 

@@ -5,16 +5,50 @@
 use std::path::Path;
 use vitrum::Model;
 use vitrum_codegen::Compiled;
-
-/// The built-in models, by CLI name.
-pub const BUILT_IN: &[&str] = &["youbot-glass"];
+use vitrum_models::WithModel;
 
 /// A model the CLI can evaluate.
 pub enum ModelView {
-    /// The youBot + glass plate, compiled into this binary.
-    YoubotGlass(vitrum_models::YoubotGlass),
+    /// A built-in model, compiled into this binary.
+    BuiltIn(Box<dyn Evaluate>),
     /// A spec file, interpreted.
     Spec(Box<Compiled>),
+}
+
+/// A compiled model's sizes, names and functions by name: what `eval` needs
+/// of any [`Model`], as an object.
+pub trait Evaluate {
+    /// `(NS, NW, NQ)`.
+    fn dims(&self) -> (usize, usize, usize);
+    /// Names of the smooth constraint pieces, the constraints and the payloads.
+    fn names(&self) -> [Vec<String>; 3];
+    /// Evaluates the function called `name` at `(s, w)`.
+    fn call(&self, name: &str, s: &[f64], w: &[f64]) -> Vec<f64>;
+}
+
+impl<M: Model> Evaluate for M {
+    fn dims(&self) -> (usize, usize, usize) {
+        (M::NS, M::NW, M::NQ)
+    }
+
+    fn names(&self) -> [Vec<String>; 3] {
+        let own = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
+        [own(M::CONSTRAINTS), own(M::MEASURES), own(M::PAYLOADS)]
+    }
+
+    fn call(&self, name: &str, s: &[f64], w: &[f64]) -> Vec<f64> {
+        call_compiled(self, name, s, w)
+    }
+}
+
+/// The registry's visitor that boxes the model it is given.
+struct Boxed;
+
+impl WithModel for Boxed {
+    type Output = Box<dyn Evaluate>;
+    fn run<M: Model + Clone + 'static>(self, model: M) -> Box<dyn Evaluate> {
+        Box::new(model)
+    }
 }
 
 /// Reads and compiles a spec file; errors are rendered with file:line:col.
@@ -29,34 +63,23 @@ pub fn compile_file(path: &Path) -> Result<Compiled, String> {
 impl ModelView {
     /// A built-in model by name.
     pub fn built_in(name: &str) -> Result<Self, String> {
-        match name {
-            "youbot-glass" => Ok(ModelView::YoubotGlass(Default::default())),
-            _ => Err(format!(
-                "unknown model `{name}` (built-in models: {})",
-                BUILT_IN.join(", ")
-            )),
-        }
+        vitrum_models::with_model(name, Boxed)
+            .map(ModelView::BuiltIn)
+            .map_err(|unknown| unknown.to_string())
     }
 
     /// `(NS, NW, NQ)`.
     pub fn dims(&self) -> (usize, usize, usize) {
         match self {
-            ModelView::YoubotGlass(_) => {
-                type M = vitrum_models::YoubotGlass;
-                (M::NS, M::NW, M::NQ)
-            }
+            ModelView::BuiltIn(m) => m.dims(),
             ModelView::Spec(c) => (c.model.ns(), c.model.nw(), c.model.nq()),
         }
     }
 
     /// Names of the smooth constraint pieces, the constraints and the payloads.
     pub fn names(&self) -> [Vec<String>; 3] {
-        let own = |v: &[&str]| v.iter().map(|s| s.to_string()).collect();
         match self {
-            ModelView::YoubotGlass(_) => {
-                type M = vitrum_models::YoubotGlass;
-                [own(M::CONSTRAINTS), own(M::MEASURES), own(M::PAYLOADS)]
-            }
+            ModelView::BuiltIn(m) => m.names(),
             ModelView::Spec(c) => [
                 c.model.pieces().map(|p| p.name.clone()).collect(),
                 c.model.constraints.iter().map(|c| c.name.clone()).collect(),
@@ -68,7 +91,7 @@ impl ModelView {
     /// Evaluates the function called `name` at `(s, w)`.
     pub fn call(&self, name: &str, s: &[f64], w: &[f64]) -> Vec<f64> {
         match self {
-            ModelView::YoubotGlass(m) => call_compiled(m, name, s, w),
+            ModelView::BuiltIn(m) => m.call(name, s, w),
             ModelView::Spec(c) => {
                 let mut inputs = [s, w].concat();
                 inputs.extend(c.model.params.iter().map(|p| p.default));

@@ -73,6 +73,32 @@ fn eval_rejects_a_wrong_state_length() {
 }
 
 #[test]
+fn models_lists_every_built_in_model_with_its_sizes() {
+    let (ok, stdout, stderr) = vitrum(&["models"]);
+    assert!(ok, "{stderr}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].starts_with("name"), "{stdout}");
+    let fields: Vec<&str> = lines[1].split_whitespace().collect();
+    assert_eq!(
+        fields[..7],
+        [
+            "youbot-glass",
+            "YoubotGlass",
+            "9",
+            "3",
+            "3",
+            "8:",
+            "sigma_x[++],"
+        ],
+        "{stdout}"
+    );
+    assert!(lines[1].ends_with("sigma_y[--]"), "{stdout}");
+    // Every listed name is one `eval` knows.
+    eval(&["eval", fields[0], "--state", START]);
+}
+
+#[test]
 fn expand_prints_rust_or_located_errors() {
     let (ok, code, _) = vitrum(&["expand", "models/youbot_glass.vitrum"]);
     assert!(ok);

@@ -2,6 +2,12 @@
 //!
 //! - [`YoubotGlass`]: the KUKA youBot (3 joints) carrying a glass plate
 //!   (`youbot_glass.vitrum`, docs/model.md).
+//!
+//! [`with_model`] selects one by name ([`NAMES`]).
+
+mod registry;
+
+pub use registry::{NAMES, UnknownModel, WithModel, with_model};
 
 vitrum::include_model!("youbot_glass.vitrum");
 

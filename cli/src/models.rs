@@ -1,0 +1,52 @@
+//! `vitrum models`: the built-in models, one line each — the name the
+//! scenarios and `vitrum eval` use, the spec's model, and its sizes: states
+//! s = (θ, θ̇, u), inputs v = u̇, disturbances w, smooth constraint pieces.
+
+use vitrum::Model;
+use vitrum_models::WithModel;
+
+/// One built-in model's line.
+struct Line {
+    spec: &'static str,
+    states: usize,
+    inputs: usize,
+    disturbances: usize,
+    pieces: &'static [&'static str],
+}
+
+/// The registry's visitor that describes the model it is given.
+struct Describe;
+
+impl WithModel for Describe {
+    type Output = Line;
+    fn run<M: Model + Clone + 'static>(self, _model: M) -> Line {
+        Line {
+            spec: M::NAME,
+            states: M::NS,
+            inputs: M::NQ,
+            disturbances: M::NW,
+            pieces: M::CONSTRAINTS,
+        }
+    }
+}
+
+/// Runs `vitrum models`.
+pub fn run() -> Result<(), String> {
+    println!(
+        "{:<14}  {:<14}  {:>6}  {:>6}  {:>12}  constraint pieces",
+        "name", "spec", "states", "inputs", "disturbances"
+    );
+    for name in vitrum_models::NAMES {
+        let m = vitrum_models::with_model(name, Describe).map_err(|e| e.to_string())?;
+        println!(
+            "{name:<14}  {:<14}  {:>6}  {:>6}  {:>12}  {}: {}",
+            m.spec,
+            m.states,
+            m.inputs,
+            m.disturbances,
+            m.pieces.len(),
+            m.pieces.join(", ")
+        );
+    }
+    Ok(())
+}
