@@ -8,25 +8,37 @@ use std::path::PathBuf;
 /// Arguments of `vitrum eval`.
 #[derive(Args)]
 pub struct EvalArgs {
-    /// A built-in model (`youbot-glass`); omit it when `--spec` is given.
+    /// A built-in model (`youbot-glass`, see `vitrum models`); omit it when
+    /// `--spec` is given.
     model: Option<String>,
     /// Evaluate this spec file through the interpreter instead (no recompilation).
     #[arg(long, conflicts_with = "model")]
     spec: Option<PathBuf>,
-    /// The state s = (θ, θ̇, u), comma-separated, SI units.
+    /// The state s = (θ, θ̇, u), comma-separated, SI units (finite).
     #[arg(
         long,
         value_delimiter = ',',
-        allow_negative_numbers = true,
+        allow_hyphen_values = true,
+        value_parser = finite,
         required = true
     )]
     state: Vec<f64>,
     /// The disturbance w (default 0).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = finite)]
     w: Option<Vec<f64>>,
     /// Print compact JSON on one line (default: indented).
     #[arg(long)]
     json: bool,
+}
+
+/// A finite number: NaN and ±∞ are refused, the model's functions at them
+/// would mean nothing.
+fn finite(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err(format!("`{text}` is not a finite number")),
+        Err(e) => Err(format!("`{text}` is not a number: {e}")),
+    }
 }
 
 /// Runs `vitrum eval`.

@@ -73,6 +73,57 @@ fn eval_rejects_a_wrong_state_length() {
 }
 
 #[test]
+fn eval_takes_a_state_that_begins_with_a_minus_sign() {
+    let state = "-0.3,0.2,1.1,0.5,-1.0,2.0,1.0,-3.0,0.4";
+    let spaced = eval(&[
+        "eval",
+        "youbot-glass",
+        "--state",
+        state,
+        "--w",
+        "-0.1,0,0.2",
+        "--json",
+    ]);
+    let joined = eval(&[
+        "eval",
+        "youbot-glass",
+        &format!("--state={state}"),
+        "--w=-0.1,0,0.2",
+        "--json",
+    ]);
+    assert_eq!(spaced, joined);
+    // f = (θ̇ + w, θ̈, 0): its first entry is θ̇₁ + w₁ = 0.5 − 0.1.
+    let f0 = spaced["f"][0].as_f64().unwrap();
+    assert!((f0 - 0.4).abs() < 1e-12, "f = {}", spaced["f"]);
+}
+
+#[test]
+fn eval_refuses_a_state_or_disturbance_that_is_not_finite() {
+    for (flag, values) in [
+        ("--state", "0,0,NaN,0,0,0,0,4.7,0"),
+        ("--state", "0,0,0.5,0,0,inf,0,4.7,0"),
+        ("--state", "-inf,0,0.5,0,0,0,0,4.7,0"),
+        ("--w", "0,nan,0"),
+    ] {
+        let mut args = vec!["eval", "youbot-glass", "--state", START];
+        if flag == "--state" {
+            args[3] = values;
+        } else {
+            args.extend([flag, values]);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_vitrum"))
+            .args(&args)
+            .output()
+            .expect("run vitrum");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(!out.status.success(), "{args:?} must fail");
+        assert!(out.stdout.is_empty(), "{args:?} printed a result");
+        assert!(stderr.contains("is not a finite number"), "{stderr}");
+        assert!(stderr.contains(flag), "{stderr}");
+    }
+}
+
+#[test]
 fn models_lists_every_built_in_model_with_its_sizes() {
     let (ok, stdout, stderr) = vitrum(&["models"]);
     assert!(ok, "{stderr}");
