@@ -30,6 +30,8 @@ pub struct RunRecord {
     replans: usize,
     failed_replans: usize,
     solve_seconds: Vec<Float>,
+    /// Why each re-plan that made no plan kept the old one.
+    messages: Vec<String>,
     error: Option<String>,
 }
 
@@ -48,13 +50,14 @@ impl RunRecord {
             replans: r.replans,
             failed_replans: r.failed_replans,
             solve_seconds: floats(&r.solve_seconds),
+            messages: r.messages.clone(),
             error: r.error.clone(),
         }
     }
 
     /// The run, if the record says it ran under `noise` (the kind its
-    /// campaign gives run k); without the failed re-solves' messages and
-    /// the trajectory, which are not recorded.
+    /// campaign gives run k); without the trajectory, which is not
+    /// recorded.
     pub fn to_run(&self, noise: Noise) -> Result<Run, String> {
         if self.noise != noise_name(noise) {
             return Err(format!(
@@ -76,7 +79,7 @@ impl RunRecord {
             replans: self.replans,
             failed_replans: self.failed_replans,
             solve_seconds: floats(&self.solve_seconds),
-            messages: Vec::new(),
+            messages: self.messages.clone(),
             trajectory: Vec::new(),
             error: self.error.clone(),
         })
@@ -222,7 +225,9 @@ mod tests {
             replans: 3,
             failed_replans: 2,
             solve_seconds: vec![0.004_1, 1.0 / 7.0],
-            messages: Vec::new(),
+            messages: vec![
+                "re-plan at t = 0.1 s kept the last plan: \"locally infeasible\"".into(),
+            ],
             trajectory: Vec::new(),
             error: Some("the integrator failed".into()),
         }
