@@ -127,7 +127,7 @@ pub fn first_tube<M: Model>(
     settings: &ZeroOrderSettings,
 ) -> Result<ZeroOrder, String> {
     eprintln!("the robust tube (zero-order scheme, about a minute) …");
-    let solved = solve_zero_order(model, spec, settings, |_| {});
+    let solved = solve_zero_order(model, spec, settings, None, |_| {});
     match (&solved.status, &solved.tube) {
         (ZeroOrderStatus::Solved, Some(_)) => Ok(solved),
         _ => Err(format!("the robust tube failed: {}", solved.message)),

@@ -13,6 +13,7 @@ mod paper_report;
 mod partial;
 mod report;
 mod robust;
+mod robust_guess;
 mod run_record;
 mod scenario_file;
 mod shard;

@@ -4,6 +4,7 @@
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
+use crate::robust_guess::read_start;
 use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
 use crate::simulate::{summary_json, with_progress};
 use crate::starts::parse_starts;
@@ -57,6 +58,11 @@ pub struct RobustArgs {
     /// whole scheme (`starts` in robust.json).
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse_starts)]
     starts: usize,
+    /// Start the zero-order scheme from an earlier `robust.json` (its
+    /// tube's centre, law and T), e.g. the solution for a smaller Q_w: its
+    /// law's tube under this scenario tightens the first solve.
+    #[arg(long, value_name = "FILE", conflicts_with = "starts")]
+    guess: Option<PathBuf>,
 }
 
 /// Runs `vitrum robust`.
@@ -78,6 +84,9 @@ fn solve<M: Model + Sync>(
     let (spec, settings) = scenario
         .resolve_robust(&mut model)
         .map_err(|e| e.to_string())?;
+    let start = (args.guess.as_deref())
+        .map(|path| read_start::<M>(path, &spec))
+        .transpose()?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let source = scenario.source_path().unwrap_or("<scenario>");
@@ -130,7 +139,10 @@ fn solve<M: Model + Sync>(
             "{:>4}  {:>10}  {:>5}  {:>11}  {:>9}  {:>8}",
             "iter", "T", "sqp", "check", "Q(T)/Q_T", "seconds"
         );
-        let result = solve_zero_order(&model, &spec, &settings, |it| {
+        if let Some(path) = &args.guess {
+            eprintln!("from {} …", path.display());
+        }
+        let result = solve_zero_order(&model, &spec, &settings, start.as_ref(), |it| {
             progress(it, started.elapsed().as_secs_f64())
         });
         (result, None)

@@ -1,6 +1,6 @@
 //! The `vitrum` binary end to end.
 
-use serde_json::Value;
+use serde_json::{Value, json};
 use std::process::Command;
 
 fn vitrum(args: &[&str]) -> (bool, String, String) {
@@ -1165,5 +1165,56 @@ fn robust_starts_keep_the_solved_start_of_lowest_time() {
     assert_eq!(v["T"].as_f64(), Some(t(best)));
     let (ok, _, stderr) = vitrum(&["robust", "--starts", "0"]);
     assert!(!ok && stderr.contains("not a number of starts"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `vitrum robust --guess` from its own `robust.json` on the short move:
+/// solved after one iteration at the T it started from; a start whose gain
+/// has the wrong size is refused, naming the file and the field.
+#[test]
+fn robust_starts_from_an_earlier_solution() {
+    let dir = temp_dir("robust-guess");
+    let robust = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "robust",
+            "--scenario",
+            SHORT_MOVE,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        vitrum(&args)
+    };
+    let (first, again) = (dir.join("first"), dir.join("again"));
+    let (ok, _, stderr) = robust(&first, &[]);
+    assert!(ok, "{stderr}");
+    let cold = json_file(&first.join("robust.json"));
+    let guess = first.join("robust.json");
+    let (ok, _, stderr) = robust(&again, &["--guess", guess.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let warm = json_file(&again.join("robust.json"));
+    assert_eq!(warm["status"], "solved", "{warm}");
+    assert_eq!(warm["iterations"], 1, "{warm}");
+    let t = |v: &Value| v["T"].as_f64().unwrap();
+    assert!(
+        (t(&warm) - t(&cold)).abs() <= 0.01 * t(&cold),
+        "{} against {}",
+        t(&warm),
+        t(&cold)
+    );
+
+    let mut bad = cold.clone();
+    bad["intervals"][3]["K"][1] = json!([1.0]);
+    let bad_path = dir.join("bad.json");
+    std::fs::write(&bad_path, bad.to_string()).unwrap();
+    let (ok, _, stderr) = robust(&again, &["--guess", bad_path.to_str().unwrap()]);
+    assert!(!ok, "a misshapen start must be refused");
+    let expected = format!("{}: intervals[3].K: needs 27 entries", bad_path.display());
+    assert!(stderr.contains(&expected), "{stderr}");
+    let (ok, _, stderr) = robust(
+        &again,
+        &["--guess", guess.to_str().unwrap(), "--starts", "2"],
+    );
+    assert!(!ok && stderr.contains("--starts"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }

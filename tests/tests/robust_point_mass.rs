@@ -18,7 +18,8 @@ use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
 use vitrum::tube::propagate::{FeedbackPiece, Tube};
 use vitrum::tube::refine::{RefineSettings, refine};
-use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
+use vitrum::tube::start::RobustGuess;
+use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 vitrum::model! {
     /// A unit point mass on a line: θ̈ = u, u̇ = v.
@@ -82,7 +83,7 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
     let mut times = Vec::new();
     for qw in [1e-4, 1e-3] {
         let s = settings(qw);
-        let result = solve_zero_order(&model, &spec(), &s, |it| eprintln!("{it:?}"));
+        let result = solve_zero_order(&model, &spec(), &s, None, |it| eprintln!("{it:?}"));
         assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
         let tube = result.tube.as_ref().unwrap();
         assert!(
@@ -101,6 +102,101 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
     );
 }
 
+/// A solution as a start, read as `vitrum robust --guess` reads
+/// `robust.json`: the tube's centre at the nodes, the law, T.
+fn start_of(result: &ZeroOrder) -> RobustGuess {
+    let tube = result.tube.as_ref().expect("a tube");
+    let spec = spec();
+    let centres = (0..=spec.pieces)
+        .map(|k| tube.q[k * spec.steps_per_piece].clone())
+        .collect();
+    let dims = (3, 1);
+    RobustGuess::new(
+        &spec,
+        dims,
+        centres,
+        result.law.clone(),
+        result.nominal.time,
+    )
+    .unwrap()
+}
+
+/// The scheme from an earlier solution: from its own it ends after one
+/// iteration, settled at its T (the start's tube tightens the first solve
+/// as the last iteration's did); from the solution of a smaller Q_w it ends
+/// solved where a cold start ends, in fewer iterations (the first solve is
+/// tightened by the larger Q_w's tube of the old law, not only by narrowed
+/// inputs).
+#[test]
+fn the_zero_order_scheme_starts_from_an_earlier_solution() {
+    let model = PointMass::default();
+    let (small, large) = (settings(1e-4), settings(1e-3));
+    let solved = |s: &ZeroOrderSettings, start: Option<&RobustGuess>| {
+        let result = solve_zero_order(&model, &spec(), s, start, |it| eprintln!("{it:?}"));
+        assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
+        result
+    };
+    let cold = solved(&large, None);
+    let again = solved(&large, Some(&start_of(&cold)));
+    let (t, t_again) = (cold.nominal.time, again.nominal.time);
+    assert_eq!(again.iterations.len(), 1, "{:?}", again.iterations);
+    assert!(
+        (t_again - t).abs() <= large.time_tolerance * t,
+        "{t_again} against {t}"
+    );
+
+    let continued = solved(&large, Some(&start_of(&solved(&small, None))));
+    let t_continued = continued.nominal.time;
+    eprintln!(
+        "cold: T = {t} in {} iterations; from Q_w = 1e-4: T = {t_continued} in {}",
+        cold.iterations.len(),
+        continued.iterations.len()
+    );
+    assert!(continued.iterations.len() < cold.iterations.len());
+    assert!((t_continued - t).abs() <= 2.0 * large.time_tolerance * t);
+}
+
+/// A start that does not fit the problem is refused, naming the field as
+/// `robust.json` does.
+#[test]
+fn a_start_that_does_not_fit_is_refused() {
+    let spec = spec();
+    let centres = vec![vec![0.0; 3]; spec.pieces + 1];
+    let law = |gain: Vec<f64>| {
+        vec![
+            FeedbackPiece {
+                v_ref: vec![0.0],
+                gain,
+            };
+            spec.pieces
+        ]
+    };
+    let refused = |centres: Vec<Vec<f64>>, law, time| {
+        RobustGuess::new(&spec, (3, 1), centres, law, time)
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(RobustGuess::new(&spec, (3, 1), centres.clone(), law(vec![0.0; 3]), 4.0).is_ok());
+    let mut nan = vec![0.0; 3];
+    nan[2] = f64::NAN;
+    assert_eq!(
+        refused(centres.clone(), law(nan), 4.0),
+        "intervals[0].K[2]: must be a finite number, got NaN"
+    );
+    assert_eq!(
+        refused(centres[1..].to_vec(), law(vec![0.0; 3]), 4.0),
+        format!(
+            "nodes: needs {} nodes, got {}",
+            spec.pieces + 1,
+            spec.pieces
+        )
+    );
+    assert_eq!(
+        refused(centres, law(vec![0.0; 3]), 30.0),
+        "T: 30 is outside time = [0.1, 20]"
+    );
+}
+
 /// (14) from the zero-order solution: with the gains, λ and κ free, T must
 /// drop below the zero-order T (the LQR law is one feasible choice among
 /// many), the law must pass on its own tube, re-integrated apart from the
@@ -110,7 +206,7 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
 fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
     let model = PointMass::default();
     let s = settings(1e-3);
-    let start = solve_zero_order(&model, &spec(), &s, |_| {});
+    let start = solve_zero_order(&model, &spec(), &s, None, |_| {});
     assert_eq!(start.status, ZeroOrderStatus::Solved, "{}", start.message);
     let refine_settings = RefineSettings {
         gain_bound: 100.0,
@@ -156,7 +252,7 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
 fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
     let model = PointMass::default();
     let s = settings(1e-3);
-    let first = solve_zero_order(&model, &spec(), &s, |_| {});
+    let first = solve_zero_order(&model, &spec(), &s, None, |_| {});
     assert_eq!(first.status, ZeroOrderStatus::Solved, "{}", first.message);
     let tube = first.tube.as_ref().unwrap();
     let mpc = RobustMpc::new(&model, &spec(), &s, &first).expect("a solved tube");

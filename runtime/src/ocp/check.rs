@@ -159,13 +159,17 @@ pub(crate) fn rows(
     what: (&'static str, &'static str),
 ) {
     if length(r, field, rows.len(), n, what.0) {
-        for (k, row) in rows.iter().enumerate() {
-            let field = format!("{field}[{k}]");
-            if length(r, &field, row.len(), width, what.1) {
-                for (i, &x) in row.iter().enumerate() {
-                    finite(r, format!("{field}[{i}]"), x);
-                }
-            }
+        for (k, x) in rows.iter().enumerate() {
+            row(r, &format!("{field}[{k}]"), x, width, what.1);
+        }
+    }
+}
+
+/// `width` finite numbers (`what`: of the entries).
+pub(crate) fn row(r: &mut impl Report, field: &str, x: &[f64], width: usize, what: &'static str) {
+    if length(r, field, x.len(), width, what) {
+        for (i, &x) in x.iter().enumerate() {
+            finite(r, format!("{field}[{i}]"), x);
         }
     }
 }

@@ -14,6 +14,7 @@ pub mod ode;
 pub mod packed;
 pub mod propagate;
 pub mod refine;
+pub mod start;
 pub mod tightening;
 pub mod transcription;
 pub mod verify;

@@ -26,7 +26,7 @@ pub fn solve_zero_order_multistart<M: Model + Sync>(
                 initial_time: t,
                 ..spec.clone()
             };
-            solve_zero_order(model, &start, settings, |_| {})
+            solve_zero_order(model, &start, settings, None, |_| {})
         })
         .collect();
     let best = (results.iter().enumerate())

@@ -20,11 +20,13 @@
 //! next tube, a little different, still fits. The first iteration has no
 //! tube yet: it narrows only the inputs, to `fraction · k_L`, which leaves
 //! the feedback room and slows the first trajectory, whose tube is then
-//! smaller.
+//! smaller — unless the scheme starts from an earlier solution
+//! ([`RobustGuess`]), whose law's tube gives the first backoffs.
 
 use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
+use super::start::RobustGuess;
 use crate::Model;
 use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, piece_scales, solve_valid};
 use crate::sqp::{SqpSettings, SqpStatus};
@@ -112,29 +114,23 @@ pub struct ZeroOrder {
 }
 
 /// Runs the zero-order scheme on `spec` (path constraints as it says;
-/// `steps` makes the check cover every integrator step). `log` sees each
-/// iteration.
+/// `steps` makes the check cover every integrator step), from `start` if
+/// given. `log` sees each iteration.
 pub fn solve_zero_order<M: Model>(
     model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
+    start: Option<&RobustGuess>,
     mut log: impl FnMut(&ZeroOrderIteration),
 ) -> ZeroOrder {
     let (ns, nq) = (M::NS, M::NQ);
-    let samples = spec.pieces * spec.steps_per_piece + 1;
-    let nc = M::CONSTRAINTS.len();
-    let mut backoffs = Backoffs {
-        pieces: vec![vec![0.0; nc]; samples],
-        states: vec![vec![0.0; ns]; samples],
-        inputs: vec![
-            spec.v
-                .iter()
-                .map(|&(lo, hi)| (1.0 - settings.input_fraction) * 0.5 * (hi - lo))
-                .collect();
-            spec.pieces
-        ],
-    };
-    let mut guess: Option<Guess> = None;
+    let first = start.and_then(|start| first_backoffs(model, spec, settings, start));
+    // The T of the solve whose tube tightens the next one, if there was one.
+    let mut tightened_from = first
+        .as_ref()
+        .map(|_| start.expect("a start").centre().time());
+    let mut backoffs = first.unwrap_or_else(|| narrowed_inputs::<M>(spec, settings));
+    let mut guess: Option<Guess> = start.map(|start| start.centre().clone());
     let mut iterations = Vec::new();
     let end = |status, message: String, iterations, nominal, law, tube| ZeroOrder {
         status,
@@ -212,10 +208,10 @@ pub fn solve_zero_order<M: Model>(
         }
         // Settled: the OCP was tightened by a tube (not only the first
         // narrowing of the inputs) and T moved little.
-        let settled = iterations.len() >= 2 && {
-            let before = iterations[iterations.len() - 2].time;
+        let settled = tightened_from.is_some_and(|before| {
             (nominal.time - before).abs() <= settings.time_tolerance * nominal.time
-        };
+        });
+        tightened_from = Some(nominal.time);
         if check <= 0.0 && settled {
             if tube.containment > 1.0 {
                 let message = format!(
@@ -272,6 +268,37 @@ pub fn solve_zero_order<M: Model>(
         }
     }
     unreachable!("the loop returns at its last iteration")
+}
+
+/// The first iteration's backoffs without a start: none on the states and
+/// pieces, the inputs narrowed to `input_fraction · k_L`.
+fn narrowed_inputs<M: Model>(spec: &OcpSpec, settings: &ZeroOrderSettings) -> Backoffs {
+    let samples = spec.pieces * spec.steps_per_piece + 1;
+    let half_width = |&(lo, hi): &(f64, f64)| (1.0 - settings.input_fraction) * 0.5 * (hi - lo);
+    Backoffs {
+        pieces: vec![vec![0.0; M::CONSTRAINTS.len()]; samples],
+        states: vec![vec![0.0; M::NS]; samples],
+        inputs: vec![spec.v.iter().map(half_width).collect(); spec.pieces],
+    }
+}
+
+/// The first iteration's backoffs from `start`: those of its law's tube
+/// under `settings`, times `1 + margin`; `None` if that law has no tube
+/// here (the scheme then narrows the inputs, as without a start).
+fn first_backoffs<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    start: &RobustGuess,
+) -> Option<Backoffs> {
+    // The start's first node, with the components the spec fixes.
+    let s0: Vec<f64> = (spec.initial.iter().zip(&start.centre().s()[0]))
+        .map(|(fixed, &guessed)| fixed.unwrap_or(guessed))
+        .collect();
+    let time = start.centre().time();
+    let tube = tube_of(model, spec, settings, &s0, time, start.law(), None).ok()?;
+    let needed = tube_backoffs(model, spec, &tube, start.law());
+    Some(scaled(&needed, 1.0 + settings.margin))
 }
 
 /// The LQR law along a trajectory sampled after every RK4 step

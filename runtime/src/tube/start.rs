@@ -1,0 +1,80 @@
+//! A start of the zero-order scheme from an earlier robust solution: its
+//! tube's centre at the nodes, its law and its final time.
+//!
+//! The scheme then begins where that solution ended: the law's tube is
+//! integrated again under the *current* settings (so a solution for a
+//! smaller Q_w tightens the first solve by the tube the larger Q_w needs),
+//! and the first nominal solve is tightened by its backoffs and warm-started
+//! from its centre. On the problem it was solved for, the scheme ends after
+//! one iteration.
+
+use super::propagate::FeedbackPiece;
+use crate::ocp::check;
+use crate::ocp::{Guess, OcpSpec, SpecError};
+
+/// An earlier robust solution as a start of
+/// [`solve_zero_order`](super::zero_order::solve_zero_order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobustGuess {
+    centre: Guess,
+    law: Vec<FeedbackPiece>,
+}
+
+impl RobustGuess {
+    /// A start for `spec` with `ns` states and `nq` controls: the tube's
+    /// centre at the N + 1 nodes (`nodes[k].q`, as in `robust.json`), the
+    /// law of the N pieces (`intervals[k].v_ref`, `intervals[k].K`, NQ × NS
+    /// row-major) and T. Checks every length and value; an error names the
+    /// field as `robust.json` does.
+    pub fn new(
+        spec: &OcpSpec,
+        (ns, nq): (usize, usize),
+        centres: Vec<Vec<f64>>,
+        law: Vec<FeedbackPiece>,
+        time: f64,
+    ) -> Result<RobustGuess, SpecError> {
+        let mut found: Vec<SpecError> = Vec::new();
+        if check::length(&mut found, "nodes", centres.len(), spec.pieces + 1, "nodes") {
+            for (k, q) in centres.iter().enumerate() {
+                let what = "entries (one per state component)";
+                check::row(&mut found, &format!("nodes[{k}].q"), q, ns, what);
+            }
+        }
+        if check::length(&mut found, "intervals", law.len(), spec.pieces, "intervals") {
+            for (k, piece) in law.iter().enumerate() {
+                let field = format!("intervals[{k}]");
+                let what = "entries (one per control)";
+                check::row(
+                    &mut found,
+                    &format!("{field}.v_ref"),
+                    &piece.v_ref,
+                    nq,
+                    what,
+                );
+                let what = "entries (NQ × NS)";
+                check::row(
+                    &mut found,
+                    &format!("{field}.K"),
+                    &piece.gain,
+                    nq * ns,
+                    what,
+                );
+            }
+        }
+        SpecError::first(found)?;
+        let v = law.iter().map(|piece| piece.v_ref.clone()).collect();
+        // Lengths and values are checked: what is left is T's bound.
+        let centre = Guess::new(spec, ns, nq, centres, v, time)?;
+        Ok(RobustGuess { centre, law })
+    }
+
+    /// The centre's nodes, controls and T, a guess of the nominal OCP.
+    pub fn centre(&self) -> &Guess {
+        &self.centre
+    }
+
+    /// The law on each piece.
+    pub fn law(&self) -> &[FeedbackPiece] {
+        &self.law
+    }
+}
