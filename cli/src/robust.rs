@@ -49,8 +49,8 @@ pub struct RobustArgs {
     #[arg(long, default_value_t = 0)]
     refine: usize,
     /// With --refine: at most this many solves of (14), Ω recomputed on the
-    /// last law's tube between them.
-    #[arg(long, default_value_t = 3)]
+    /// last law's tube between them; the passing law of lowest T is kept.
+    #[arg(long, default_value_t = 20)]
     omega_iterations: usize,
     /// Run the zero-order scheme from K guesses of T in parallel (the
     /// scenario's initial_time, then spread around it as `vitrum nominal

@@ -198,8 +198,8 @@ fn a_start_that_does_not_fit_is_refused() {
 }
 
 /// (14) from the zero-order solution: with the gains, λ and κ free, T must
-/// drop below the zero-order T (the LQR law is one feasible choice among
-/// many), the law must pass on its own tube, re-integrated apart from the
+/// drop by more than 1 % below the zero-order T (the LQR law is one
+/// feasible choice among many), the law must pass on its own tube, re-integrated apart from the
 /// OCP, and the Monte Carlo of that law must stay in that tube and within
 /// every bound.
 #[test]
@@ -230,7 +230,7 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
     let zero_order = start.nominal.time;
     eprintln!("zero-order T = {zero_order}, (14) T = {}", done.time);
     assert!(
-        done.time < 0.997 * zero_order,
+        done.time < 0.99 * zero_order,
         "(14) must improve on the zero-order T {zero_order}: {}",
         done.time
     );

@@ -5,9 +5,12 @@
 //! between the tube's substeps and the OCP's steps, so SQP starts nearly
 //! feasible and lowers T from there, with Ω the zero-order tube's. Each
 //! outer iteration then checks the law SQP returns on its own tube
-//! ([`super::verify`]); if it fails, Ω is taken from that tube and (14) is
-//! solved again from the last point, until a law passes or the outer
-//! iterations run out.
+//! ([`super::verify`]), takes Ω from that tube and solves (14) again from
+//! the last point. It stops at a KKT point of (14) whose law passes on its
+//! own tube (Ω is then consistent), or when the outer iterations run out,
+//! and returns the passing law of lowest T (else the last law): SQP moves the tube
+//! away from the one its Ω was computed on, so a few SQP iterations per
+//! outer iteration keep every law close to a valid Ω.
 
 use super::propagate::{FeedbackPiece, Tube};
 use super::transcription::{RobustSpec, TubeShooting};
@@ -15,7 +18,7 @@ use super::verify::{Verdict, verify};
 use super::zero_order::{ZeroOrder, ZeroOrderSettings};
 use crate::Model;
 use crate::ocp::{OcpSpec, piece_scales};
-use crate::sqp::{self, IterationLog, SqpResult, SqpSettings};
+use crate::sqp::{self, IterationLog, SqpResult, SqpSettings, SqpStatus};
 
 /// How (14) is solved from a zero-order solution.
 #[derive(Clone, Debug, PartialEq)]
@@ -95,6 +98,8 @@ pub fn refine<M: Model>(
     nlp.set_omega(tube);
     nlp.warm_start(tube, &start.law, start.nominal.time);
     let mut iterations = Vec::new();
+    let mut best: Option<Refined> = None;
+    let mut last = None;
     for iteration in 0..refine.omega_iterations.max(1) {
         let result = sqp::solve(&mut nlp, &refine.sqp, &mut log);
         let (law, rates) = nlp.law(&result.x);
@@ -110,28 +115,44 @@ pub fn refine<M: Model>(
         };
         outer(&entry);
         iterations.push(entry);
-        let last = iteration + 1 == refine.omega_iterations.max(1);
         let (tube, verdict, message) = match checked {
             Ok((tube, verdict)) => (Some(tube), Some(verdict), String::new()),
             Err(message) => (None, None, message),
         };
-        if let (Some(tube), Some(verdict), false) = (&tube, verdict, last)
-            && !verdict.passes()
-        {
+        let passes = verdict.is_some_and(|v| v.passes());
+        let converged = result.status == SqpStatus::Solved;
+        if let Some(tube) = &tube {
             nlp.set_omega(tube);
             nlp.set_guess(&result.x);
-            continue;
         }
-        return Some(Refined {
+        let refined = Refined {
             result,
             time,
             law,
             rates,
             tube,
             verdict,
-            iterations,
+            iterations: Vec::new(),
             message,
-        });
+        };
+        // Without a tube there is no new Ω: the next solve would be this one.
+        let done = (passes && converged) || refined.tube.is_none();
+        if passes
+            && best
+                .as_ref()
+                .is_none_or(|b: &Refined| refined.time < b.time)
+        {
+            best = Some(refined.clone());
+        }
+        last = Some(refined);
+        if done {
+            break;
+        }
     }
-    unreachable!("the last outer iteration returns")
+    // Every passing law is a valid robust law: the one of lowest T.
+    let chosen = best.or(last).expect("one outer iteration ran");
+    Some(Refined {
+        iterations,
+        ..chosen
+    })
 }

@@ -37,6 +37,9 @@ impl Layout {
 
     /// `max(‖∇φ + Aᵀz‖∞, max|zᵢ hᵢ|, max|z_b · slack_b|)` at the point:
     /// stationarity and complementarity (feasibility is checked separately).
+    /// A fixed variable is a parameter (as IPOPT's default
+    /// `fixed_variable_treatment = make_parameter` makes it): its bound's
+    /// multiplier is free, so its stationarity holds by choosing it.
     pub fn kkt_residual(&self, x: &[f64], grad: &[f64], c: &[f64], jac: &[f64], z: &[f64]) -> f64 {
         let mut stat = grad.to_vec();
         for (idx, &(r, col)) in self.jac.iter().enumerate() {
@@ -45,7 +48,7 @@ impl Layout {
         let mut comp: f64 = 0.0;
         for (i, bound) in self.bound_rows.iter().enumerate() {
             match *bound {
-                BoundRow::Fixed(r) => stat[i] += z[r],
+                BoundRow::Fixed(_) => stat[i] = 0.0,
                 BoundRow::Range { upper, lower } => {
                     if let Some(r) = upper {
                         stat[i] += z[r];

@@ -70,6 +70,8 @@ pub(super) struct Layout {
     /// the robust OCP, each after every RK4 step).
     pair_slots: Vec<Vec<usize>>,
     diagonal: usize,
+    /// The P entries in a row or column of a fixed variable (`lb = ub`).
+    fixed_entries: Vec<usize>,
 }
 
 impl Layout {
@@ -160,6 +162,11 @@ impl Layout {
         }
         let diagonal = p_entries.len();
         p_entries.extend((0..n).map(|i| (i, i)));
+        let is_fixed = |i: usize| lb[i] == ub[i];
+        let fixed_entries = (p_entries.iter().enumerate())
+            .filter(|(_, (i, j))| is_fixed(*i) || is_fixed(*j))
+            .map(|(k, _)| k)
+            .collect();
         Layout {
             n,
             n_eq,
@@ -178,6 +185,21 @@ impl Layout {
             row_class,
             pair_slots,
             diagonal,
+            fixed_entries,
+        }
+    }
+
+    /// Replaces the rows and columns of the fixed variables in the P values
+    /// `values` (entry order) by those of `diagonal · I`. Every QP fixes
+    /// their steps at 0 (the iterates start clamped into the bounds), so
+    /// the QP's solution does not change; but the exact Hessian's curvature
+    /// there (e.g. of `√(kᵀQk)` at the robust OCP's `Q(0) = εI`) no longer
+    /// decides whether P is positive definite.
+    pub fn release_fixed(&self, values: &mut [f64], diagonal: f64) {
+        for &k in &self.fixed_entries {
+            let (i, j) = self.p_entries[k];
+            let on_diagonal = i == j && k >= self.diagonal;
+            values[k] = if on_diagonal { diagonal } else { 0.0 };
         }
     }
 

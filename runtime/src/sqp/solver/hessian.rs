@@ -33,7 +33,9 @@ impl Sqp<'_> {
                 regularization,
                 &mut self.h_values,
             );
+            lay.release_fixed(&mut self.h_values, 1.0);
             lay.active_row_term(&point.jac, &self.active, &mut self.row_term);
+            lay.release_fixed(&mut self.row_term, 0.0);
             let convexified =
                 self.convexifier
                     .convexify(&self.h_values, &self.row_term, &mut self.p_values);
@@ -68,6 +70,7 @@ impl Sqp<'_> {
                 &mut self.p_values,
             );
         }
+        lay.release_fixed(&mut self.p_values, 1.0);
     }
 }
 
