@@ -1,6 +1,7 @@
 //! Bodies and box payloads: their fields, checked constants (positive
 //! masses and densities, positive definite inertias, non-empty ranges).
 
+use super::matrix3::determinant;
 use super::{Entry, Lowerer};
 use crate::graph::Id;
 use crate::mechanics::RigidBody;
@@ -134,9 +135,7 @@ impl Lowerer {
         // Leading principal minors (Sylvester's criterion).
         let m1 = a[0][0];
         let m2 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        let m3 = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+        let m3 = determinant(&a);
         if !symmetric || m1 <= 0.0 || m2 <= 0.0 || m3 <= 0.0 {
             return self.fail(
                 e.span(),

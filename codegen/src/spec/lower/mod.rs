@@ -6,6 +6,7 @@
 mod bodies;
 mod constraint;
 mod dynamics;
+mod matrix3;
 
 use super::ast::{self, ArrayDecl, Item, Spec};
 use super::diagnostic::Diagnostics;
