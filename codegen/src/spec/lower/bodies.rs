@@ -1,5 +1,7 @@
 //! Bodies and box payloads: their fields, checked constants (positive
-//! masses and densities, positive definite inertias, non-empty ranges).
+//! masses and densities, positive definite inertias, non-empty ranges),
+//! positions and origins of the coordinates and parameters alone, and frames
+//! that are rotations.
 
 use super::matrix3::determinant;
 use super::{Entry, Lowerer};
@@ -66,10 +68,13 @@ impl Lowerer {
                 format!("`{}` has an inertia but no `frame`", b.name),
             );
         }
+        let owner = format!("body `{}`", b.name);
         let mass = f.get("mass").and_then(|e| self.positive(e, "mass"));
-        let position = f.get("position").and_then(|e| self.vector(e, 3));
+        let position = f
+            .get("position")
+            .and_then(|e| self.point(e, &format!("the position of {owner}")));
         let frame = match f.get("frame") {
-            Some(e) => self.matrix(e, 3),
+            Some(e) => self.frame(e, &owner),
             None => {
                 let one = self.g.constant(1.0);
                 Some(value::diag(&mut self.g, &[one; 3]))
@@ -106,6 +111,15 @@ impl Lowerer {
             position,
             frame,
         });
+    }
+
+    /// A point `e` (`what`, e.g. "the position of body `tip`"): a 3-vector of
+    /// the coordinates and parameters. One that depends on anything else is
+    /// reported and still returned, so that later uses do not cascade.
+    fn point(&mut self, e: &Expr, what: &str) -> Option<Vec<Id>> {
+        let p = self.vector(e, 3)?;
+        self.require_geometric(&p, e.span(), what);
+        Some(p)
     }
 
     /// A constant that must be positive at the defaults.
@@ -150,9 +164,12 @@ impl Lowerer {
     pub(super) fn payload(&mut self, b: &Block) {
         let all = ["density", "origin", "frame", "x", "y", "z"];
         let f = self.fields(b, &all, &all);
+        let owner = format!("payload `{}`", b.name);
         let density = f.get("density").and_then(|e| self.positive(e, "density"));
-        let origin = f.get("origin").and_then(|e| self.vector(e, 3));
-        let frame = f.get("frame").and_then(|e| self.matrix(e, 3));
+        let origin = f
+            .get("origin")
+            .and_then(|e| self.point(e, &format!("the origin of {owner}")));
+        let frame = f.get("frame").and_then(|e| self.frame(e, &owner));
         let extent: Vec<Option<[Id; 2]>> = ["x", "y", "z"]
             .iter()
             .map(|k| f.get(*k).and_then(|e| self.range(e)))

@@ -1,12 +1,15 @@
 //! Lowering a parsed spec to a [`Model`], stage by stage: names and
 //! parameters (here), bodies and payloads ([`bodies`]), constraints split
 //! into smooth pieces ([`constraint`]), then the Euler–Lagrange dynamics
-//! ([`dynamics`]).
+//! ([`dynamics`]). Along the way: what positions, frames and gravity may
+//! depend on ([`dependence`]) and frames that are rotations ([`rotation`]).
 
 mod bodies;
 mod constraint;
+mod dependence;
 mod dynamics;
 mod matrix3;
+mod rotation;
 
 use super::ast::{self, ArrayDecl, Item, Spec};
 use super::diagnostic::Diagnostics;
@@ -170,6 +173,7 @@ impl Lowerer {
                     self.diags
                         .error(e.span(), "declare gravity before the bodies and payloads");
                 } else if let Some(v) = self.vector(e, 3) {
+                    self.require_constant_gravity(&v, e.span());
                     self.gravity = Some(v);
                 }
             }
@@ -220,17 +224,16 @@ impl Lowerer {
 
     /// The value of a state-independent expression at the parameters' defaults.
     fn numeric(&mut self, x: Id, span: Span) -> Option<f64> {
-        let params = vars(Sym::Param, self.params.len());
-        let mark = self.g.reachable(&[x]);
-        let state_dependent = self.g.nodes().iter().enumerate().any(|(i, n)| {
-            mark[i] && matches!(n, crate::graph::Node::Var(v) if !params.contains(v))
-        });
-        if state_dependent {
+        if self
+            .foreign_symbol(&[x], dependence::is_parameter)
+            .is_some()
+        {
             return self.fail(
                 span,
                 "this must be a constant: it may only use numbers and parameters",
             );
         }
+        let params = vars(Sym::Param, self.params.len());
         let defaults: Vec<f64> = self.params.iter().map(|p| p.default).collect();
         Some(Tape::new(&self.g, &[x], &params).eval_f64(&defaults)[0])
     }
