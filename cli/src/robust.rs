@@ -286,6 +286,7 @@ fn report_json<M: Model>(
                         "q": tidy(std::slice::from_ref(&tube.q[j]))[0],
                         "Q": rows(&tube.shape[j], n),
                         "omega_n": rows(&tube.omega_n[step], n),
+                        "omega_c": tidy(std::slice::from_ref(&tube.omega_c[j.min(tube.omega_c.len() - 1)]))[0],
                     })
                 })
                 .collect();
