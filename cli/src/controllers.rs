@@ -126,8 +126,9 @@ pub fn first_tube<M: Model>(
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
 ) -> Result<ZeroOrder, String> {
-    eprintln!("the robust tube (zero-order scheme, about a minute) …");
-    let solved = solve_zero_order(model, spec, settings, None, |_| {});
+    eprintln!("the robust tube (zero-order scheme, seconds) …");
+    let solved =
+        solve_zero_order(model, spec, settings, None, |_| {}).map_err(|e| e.to_string())?;
     match (&solved.status, &solved.tube) {
         (ZeroOrderStatus::Solved, Some(_)) => Ok(solved),
         _ => Err(format!("the robust tube failed: {}", solved.message)),

@@ -123,7 +123,8 @@ fn solve<M: Model + Sync>(
             "the zero-order scheme from {} starts in parallel …",
             times.len()
         );
-        let (mut all, best) = solve_zero_order_multistart(&model, &spec, &settings, &times);
+        let (mut all, best) = solve_zero_order_multistart(&model, &spec, &settings, &times)
+            .map_err(|e| e.to_string())?;
         let report = robust_starts_json(&times, &all, best);
         for (t, r) in times.iter().zip(&all) {
             eprintln!(
@@ -144,7 +145,8 @@ fn solve<M: Model + Sync>(
         }
         let result = solve_zero_order(&model, &spec, &settings, start.as_ref(), |it| {
             progress(it, started.elapsed().as_secs_f64())
-        });
+        })
+        .map_err(|e| e.to_string())?;
         (result, None)
     };
     let solve_seconds = started.elapsed().as_secs_f64();

@@ -83,7 +83,7 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
     let mut times = Vec::new();
     for qw in [1e-4, 1e-3] {
         let s = settings(qw);
-        let result = solve_zero_order(&model, &spec(), &s, None, |it| eprintln!("{it:?}"));
+        let result = solve_zero_order(&model, &spec(), &s, None, |it| eprintln!("{it:?}")).unwrap();
         assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
         let tube = result.tube.as_ref().unwrap();
         assert!(
@@ -132,7 +132,7 @@ fn the_zero_order_scheme_starts_from_an_earlier_solution() {
     let model = PointMass::default();
     let (small, large) = (settings(1e-4), settings(1e-3));
     let solved = |s: &ZeroOrderSettings, start: Option<&RobustGuess>| {
-        let result = solve_zero_order(&model, &spec(), s, start, |it| eprintln!("{it:?}"));
+        let result = solve_zero_order(&model, &spec(), s, start, |it| eprintln!("{it:?}")).unwrap();
         assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
         result
     };
@@ -197,6 +197,51 @@ fn a_start_that_does_not_fit_is_refused() {
     );
 }
 
+/// Settings that do not fit the model are refused before the scheme runs,
+/// naming the field, as is a start made for another problem.
+#[test]
+fn bad_settings_are_refused_before_the_scheme_runs() {
+    let model = PointMass::default();
+    let refused = |s: &ZeroOrderSettings, start: Option<&RobustGuess>| {
+        let result = solve_zero_order(&model, &spec(), s, start, |_| {});
+        result.map(|_| ()).unwrap_err().to_string()
+    };
+    let mut s = settings(1e-3);
+    s.disturbance = vec![-1e-3];
+    assert_eq!(
+        refused(&s, None),
+        "disturbance: is not positive definite: its smallest eigenvalue is -1e-3"
+    );
+    let mut s = settings(1e-3);
+    s.lqr.input = vec![1.0, 1.0];
+    assert_eq!(refused(&s, None), "lqr.input: needs 1 weight, got 2");
+    let mut s = settings(1e-3);
+    s.kappa = (0.0, 30.0);
+    assert_eq!(
+        refused(&s, None),
+        "kappa: needs 0 < lo ≤ hi < inf, got [0, 30]"
+    );
+    let shorter = OcpSpec {
+        pieces: spec().pieces - 1,
+        ..spec()
+    };
+    let centres = vec![vec![0.0; 3]; shorter.pieces + 1];
+    let piece = FeedbackPiece {
+        v_ref: vec![0.0],
+        gain: vec![0.0; 3],
+    };
+    let law = vec![piece; shorter.pieces];
+    let start = RobustGuess::new(&shorter, (3, 1), centres, law, 4.0).unwrap();
+    assert_eq!(
+        refused(&settings(1e-3), Some(&start)),
+        format!(
+            "nodes: needs {} nodes, got {}",
+            spec().pieces + 1,
+            shorter.pieces + 1
+        )
+    );
+}
+
 /// (14) from the zero-order solution: with the gains, λ and κ free, T must
 /// drop by more than 1 % below the zero-order T (the LQR law is one
 /// feasible choice among many), the law must pass on its own tube, re-integrated apart from the
@@ -206,7 +251,7 @@ fn a_start_that_does_not_fit_is_refused() {
 fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
     let model = PointMass::default();
     let s = settings(1e-3);
-    let start = solve_zero_order(&model, &spec(), &s, None, |_| {});
+    let start = solve_zero_order(&model, &spec(), &s, None, |_| {}).unwrap();
     assert_eq!(start.status, ZeroOrderStatus::Solved, "{}", start.message);
     let refine_settings = RefineSettings {
         gain_bound: 100.0,
@@ -252,7 +297,7 @@ fn the_robust_ocp_beats_the_zero_order_law_and_keeps_its_tube() {
 fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
     let model = PointMass::default();
     let s = settings(1e-3);
-    let first = solve_zero_order(&model, &spec(), &s, None, |_| {});
+    let first = solve_zero_order(&model, &spec(), &s, None, |_| {}).unwrap();
     assert_eq!(first.status, ZeroOrderStatus::Solved, "{}", first.message);
     let tube = first.tube.as_ref().unwrap();
     let mpc = RobustMpc::new(&model, &spec(), &s, &first).expect("a solved tube");

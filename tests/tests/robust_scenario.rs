@@ -94,7 +94,7 @@ fn an_unreachable_terminal_ellipsoid_is_infeasible_with_the_components() {
     let mut model = YoubotGlass::default();
     let (spec, mut settings) = scenario.resolve_robust(&mut model).unwrap();
     settings.max_iterations = 1;
-    let result = solve_zero_order(&model, &spec, &settings, None, |_| {});
+    let result = solve_zero_order(&model, &spec, &settings, None, |_| {}).unwrap();
     assert_eq!(result.status, ZeroOrderStatus::Infeasible);
     assert!(
         result.message.contains("ends outside E(s_T, Q_T)") && result.message.contains("s1: √Q(T)"),

@@ -21,7 +21,8 @@ fn the_robust_tube_contains_every_simulated_trajectory_and_keeps_every_constrain
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
-    let result = solve_zero_order(&model, &spec, &settings, None, |it| eprintln!("{it:?}"));
+    let result =
+        solve_zero_order(&model, &spec, &settings, None, |it| eprintln!("{it:?}")).unwrap();
     assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
     let tube = result.tube.unwrap();
 

@@ -10,8 +10,8 @@ use std::fmt;
 /// What is wrong with one field of an OCP.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Problem {
-    /// A list of the wrong length; `what` says what it lists.
-    #[error("needs {expected} {what}, got {got}")]
+    /// A list of the wrong length; `what` says what it lists (plural).
+    #[error("needs {expected} {}, got {got}", Counted(*expected, what))]
     Length {
         /// Entries needed.
         expected: usize,
@@ -67,6 +67,33 @@ pub enum Problem {
     /// A field that has no default was not given.
     #[error("must be given")]
     Missing,
+    /// A value outside the range a setting allows (`needs`, e.g.
+    /// `0 < ε < inf`).
+    #[error("needs {needs}, got {got}")]
+    Needs {
+        /// The allowed range.
+        needs: &'static str,
+        /// The value given.
+        got: String,
+    },
+    /// A weight that is not positive and finite.
+    #[error("must be positive and finite, got {0}")]
+    NotPositive(f64),
+    /// A square matrix whose entries (i, j) and (j, i) differ.
+    #[error("is not symmetric: entry ({i}, {j}) = {a}, ({j}, {i}) = {b}")]
+    NotSymmetric {
+        /// Row.
+        i: usize,
+        /// Column.
+        j: usize,
+        /// Entry (i, j).
+        a: f64,
+        /// Entry (j, i).
+        b: f64,
+    },
+    /// A symmetric matrix that is not positive definite.
+    #[error("is not positive definite: its smallest eigenvalue is {0:e}")]
+    NotPositiveDefinite(f64),
 }
 
 /// A problem with one field of an OCP: its name (`theta[1]`,
@@ -171,6 +198,65 @@ pub(crate) fn row(r: &mut impl Report, field: &str, x: &[f64], width: usize, wha
         for (i, &x) in x.iter().enumerate() {
             finite(r, format!("{field}[{i}]"), x);
         }
+    }
+}
+
+/// A symmetric positive definite `n × n` matrix, row-major: its size,
+/// finite entries, symmetry (to 1e-12 relative) and smallest eigenvalue.
+pub(crate) fn spd(r: &mut impl Report, field: &str, m: &[f64], n: usize) {
+    if !length(r, field, m.len(), n * n, "entries (n × n, row-major)") {
+        return;
+    }
+    if let Some(k) = m.iter().position(|v| !v.is_finite()) {
+        r.report(field.into(), Problem::NotFinite(m[k]));
+        return;
+    }
+    for i in 0..n {
+        for j in 0..i {
+            let (a, b) = (m[i * n + j], m[j * n + i]);
+            if (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(1e-300) {
+                r.report(field.into(), Problem::NotSymmetric { i, j, a, b });
+                return;
+            }
+        }
+    }
+    let smallest = nalgebra::DMatrix::from_row_slice(n, n, m)
+        .symmetric_eigenvalues()
+        .min();
+    if smallest <= 0.0 {
+        r.report(field.into(), Problem::NotPositiveDefinite(smallest));
+    }
+}
+
+/// `n` positive, finite weights.
+pub(crate) fn positive(r: &mut impl Report, field: &str, w: &[f64], n: usize) {
+    if length(r, field, w.len(), n, "weights")
+        && let Some(i) = w.iter().position(|v| !(*v > 0.0 && v.is_finite()))
+    {
+        r.report(format!("{field}[{i}]"), Problem::NotPositive(w[i]));
+    }
+}
+
+/// `value` satisfies `holds`, which `needs` states (e.g. `0 < ε < inf`).
+pub(crate) fn needs(
+    r: &mut impl Report,
+    field: &str,
+    value: f64,
+    holds: impl Fn(f64) -> bool,
+    needs: &'static str,
+) {
+    if !holds(value) {
+        let got = value.to_string();
+        r.report(field.into(), Problem::Needs { needs, got });
+    }
+}
+
+/// Bounds `0 < lo ≤ hi < ∞` of a positive rate.
+pub(crate) fn rate_bounds(r: &mut impl Report, field: &str, (lo, hi): Bound) {
+    if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
+        let got = format!("[{lo}, {hi}]");
+        let needs = "0 < lo ≤ hi < inf";
+        r.report(field.into(), Problem::Needs { needs, got });
     }
 }
 
@@ -291,6 +377,22 @@ pub(crate) fn constraints_hold<M: Model>(r: &mut impl Report, model: &M, name: &
             measure,
         };
         r.report(name.into(), problem);
+    }
+}
+
+/// `what` (a plural, e.g. `entries (one per control)`) for a count: its
+/// first word in the singular when the count is 1.
+struct Counted<'a>(usize, &'a str);
+
+impl fmt::Display for Counted<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Counted(count, what) = *self;
+        let (word, rest) = what.split_at(what.find(' ').unwrap_or(what.len()));
+        match (count, word.strip_suffix("ies"), word.strip_suffix('s')) {
+            (1, Some(stem), _) => write!(f, "{stem}y{rest}"),
+            (1, None, Some(stem)) => write!(f, "{stem}{rest}"),
+            _ => f.write_str(what),
+        }
     }
 }
 

@@ -128,6 +128,12 @@ impl Guess {
         Ok(guess)
     }
 
+    /// A guess whose fit is checked by the caller (with its own field
+    /// names) before it is used.
+    pub(crate) fn unchecked(s: Vec<Vec<f64>>, v: Vec<Vec<f64>>, time: f64) -> Guess {
+        Guess { s, v, time }
+    }
+
     /// `Ok` if the guess fits `spec` with `ns` states and `nq` controls per
     /// node: N + 1 finite states (`nodes.s`, as in `nominal.json`), N finite
     /// controls (`nodes.v`), T within its bounds; else the first problem.
@@ -194,7 +200,7 @@ mod tests {
         let err = Guess::new(&spec(), 3, 1, s.clone(), wide, 1.0).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "nodes.v[1]: needs 1 entries (one per control), got 2"
+            "nodes.v[1]: needs 1 entry (one per control), got 2"
         );
         let mut nan = s.clone();
         nan[2][1] = f64::NAN;

@@ -139,62 +139,16 @@ impl Scenario {
             );
             return Err(errors.finish().unwrap_err());
         };
-        let (ns, nq, nw) = (M::NS, M::NQ, M::NW);
-        let disturbance = errors.spd("robust.disturbance", &r.disturbance, nw);
-        let terminal = errors.spd("robust.terminal", &r.terminal, ns);
-        if !(r.epsilon > 0.0 && r.epsilon.is_finite()) {
-            errors.at_value(
-                "robust.epsilon".into(),
-                format!("Q(0) = ε I needs 0 < ε < inf, got {}", r.epsilon),
-            );
-        }
-        if !(r.inflation >= 0.0 && r.inflation.is_finite()) {
-            errors.at_value(
-                "robust.inflation".into(),
-                format!("needs 0 ≤ β < inf, got {}", r.inflation),
-            );
-        }
-        check::at_least_one(&mut errors, "robust.substeps", r.substeps, "step");
-        for (name, (lo, hi)) in [("lambda", r.lambda), ("kappa", r.kappa)] {
-            if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
-                errors.at_value(
-                    format!("robust.{name}"),
-                    format!("needs 0 < lo ≤ hi < inf, got [{lo}, {hi}]"),
-                );
-            }
-        }
-        let trace_weights = r.trace_weights.clone().unwrap_or_else(|| vec![1.0; ns]);
-        for (name, w, n) in [
-            ("trace_weights", &trace_weights, ns),
-            ("lqr_state", &r.lqr_state, ns),
-            ("lqr_input", &r.lqr_input, nq),
-        ] {
-            errors.positive(&format!("robust.{name}"), w, n);
-        }
-        if !(r.input_fraction > 0.0 && r.input_fraction <= 1.0) {
-            errors.at_value(
-                "robust.input_fraction".into(),
-                format!("needs 0 < fraction ≤ 1, got {}", r.input_fraction),
-            );
-        }
-        if !(r.margin >= 0.0 && r.margin.is_finite()) {
-            errors.at_value(
-                "robust.margin".into(),
-                format!("needs 0 ≤ margin < inf, got {}", r.margin),
-            );
-        }
-        if !(r.time_tolerance > 0.0 && r.time_tolerance.is_finite()) {
-            errors.at_value(
-                "robust.time_tolerance".into(),
-                format!("needs 0 < tolerance < inf, got {}", r.time_tolerance),
-            );
-        }
-        let iterations = r.max_iterations;
-        check::at_least_one(
+        let (ns, nw) = (M::NS, M::NW);
+        let disturbance = errors.matrix("robust.disturbance", &r.disturbance, nw);
+        let terminal = errors.matrix("robust.terminal", &r.terminal, ns);
+        let epsilon = |e: f64| e > 0.0 && e.is_finite();
+        check::needs(
             &mut errors,
-            "robust.max_iterations",
-            iterations,
-            "iteration",
+            "robust.epsilon",
+            r.epsilon,
+            epsilon,
+            "0 < ε < inf",
         );
         errors.finish()?;
         let bounder = match r.bounder {
@@ -205,6 +159,7 @@ impl Scenario {
         let initial_shape = (0..ns * ns)
             .map(|k| if k % (ns + 1) == 0 { r.epsilon } else { 0.0 })
             .collect();
+        let trace_weights = r.trace_weights.clone().unwrap_or_else(|| vec![1.0; ns]);
         let settings = ZeroOrderSettings {
             bounder,
             disturbance,
@@ -226,13 +181,23 @@ impl Scenario {
             max_iterations: r.max_iterations,
             sqp: SqpSettings::default(),
         };
+        // The settings' checks, placed at the table's keys; Q(0) = εI is
+        // checked as ε above, the LQR's terminal weights are its state weights.
+        settings.report::<M>(&mut errors, |field| match field {
+            "initial_shape" | "lqr.terminal" => None,
+            "lqr.state" => Some("robust.lqr_state".into()),
+            "lqr.input" => Some("robust.lqr_input".into()),
+            field => Some(format!("robust.{field}")),
+        });
+        errors.finish()?;
         Ok((spec, settings))
     }
 }
 
 impl Errors<'_> {
-    /// A symmetric positive definite n × n matrix, row-major (empty on error).
-    fn spd(&mut self, field: &str, m: &Matrix, n: usize) -> Vec<f64> {
+    /// An n × n matrix, row-major, given as its diagonal or its rows
+    /// (empty if of neither shape).
+    fn matrix(&mut self, field: &str, m: &Matrix, n: usize) -> Vec<f64> {
         let full: Vec<f64> = match m {
             Matrix::Diagonal(d) if d.len() == n => (0..n * n)
                 .map(|k| if k % (n + 1) == 0 { d[k / n] } else { 0.0 })
@@ -248,46 +213,6 @@ impl Errors<'_> {
                 return Vec::new();
             }
         };
-        if let Some(k) = full.iter().position(|v| !v.is_finite()) {
-            self.at_value(
-                field.into(),
-                format!("entry ({}, {}) is not a finite number", k / n, k % n),
-            );
-            return Vec::new();
-        }
-        for i in 0..n {
-            for j in 0..i {
-                let (a, b) = (full[i * n + j], full[j * n + i]);
-                if (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(1e-300) {
-                    self.at_value(
-                        field.into(),
-                        format!("is not symmetric: entry ({i}, {j}) = {a}, ({j}, {i}) = {b}"),
-                    );
-                    return Vec::new();
-                }
-            }
-        }
-        let smallest = nalgebra::DMatrix::from_row_slice(n, n, &full)
-            .symmetric_eigenvalues()
-            .min();
-        if smallest <= 0.0 {
-            self.at_value(
-                field.into(),
-                format!("is not positive definite: its smallest eigenvalue is {smallest:e}"),
-            );
-        }
         full
-    }
-
-    /// n positive, finite weights.
-    fn positive(&mut self, field: &str, w: &[f64], n: usize) {
-        if w.len() != n {
-            self.at_value(field.into(), format!("needs {n} weights, got {}", w.len()));
-        } else if let Some(i) = w.iter().position(|v| !(*v > 0.0 && v.is_finite())) {
-            self.at_value(
-                format!("{field}[{i}]"),
-                format!("a weight must be positive and finite, got {}", w[i]),
-            );
-        }
     }
 }

@@ -17,5 +17,6 @@ pub mod refine;
 pub mod start;
 pub mod tightening;
 pub mod transcription;
+mod validate;
 pub mod verify;
 pub mod zero_order;

@@ -33,13 +33,25 @@ impl RobustGuess {
         law: Vec<FeedbackPiece>,
         time: f64,
     ) -> Result<RobustGuess, SpecError> {
+        let v = law.iter().map(|piece| piece.v_ref.clone()).collect();
+        let centre = Guess::unchecked(centres, v, time);
+        let guess = RobustGuess { centre, law };
+        guess.fits(spec, (ns, nq))?;
+        Ok(guess)
+    }
+
+    /// `Ok` if the start fits `spec` with `ns` states and `nq` controls
+    /// (as [`Self::new`] checks it); else the first problem.
+    pub fn fits(&self, spec: &OcpSpec, (ns, nq): (usize, usize)) -> Result<(), SpecError> {
         let mut found: Vec<SpecError> = Vec::new();
+        let centres = self.centre.s();
         if check::length(&mut found, "nodes", centres.len(), spec.pieces + 1, "nodes") {
             for (k, q) in centres.iter().enumerate() {
                 let what = "entries (one per state component)";
                 check::row(&mut found, &format!("nodes[{k}].q"), q, ns, what);
             }
         }
+        let law = &self.law;
         if check::length(&mut found, "intervals", law.len(), spec.pieces, "intervals") {
             for (k, piece) in law.iter().enumerate() {
                 let field = format!("intervals[{k}]");
@@ -62,10 +74,8 @@ impl RobustGuess {
             }
         }
         SpecError::first(found)?;
-        let v = law.iter().map(|piece| piece.v_ref.clone()).collect();
         // Lengths and values are checked: what is left is T's bound.
-        let centre = Guess::new(spec, ns, nq, centres, v, time)?;
-        Ok(RobustGuess { centre, law })
+        self.centre.fits(spec, ns, nq)
     }
 
     /// The centre's nodes, controls and T, a guess of the nominal OCP.

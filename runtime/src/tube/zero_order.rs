@@ -28,7 +28,7 @@ use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
 use super::start::RobustGuess;
 use crate::Model;
-use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, piece_scales, solve_valid};
+use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, SpecError, piece_scales, solve_valid};
 use crate::sqp::{SqpSettings, SqpStatus};
 
 /// Settings of [`solve_zero_order`].
@@ -115,8 +115,36 @@ pub struct ZeroOrder {
 
 /// Runs the zero-order scheme on `spec` (path constraints as it says;
 /// `steps` makes the check cover every integrator step), from `start` if
-/// given. `log` sees each iteration.
+/// given. `log` sees each iteration. `Err` if the spec, the settings or the
+/// start do not fit the model ([`OcpSpec::problems`],
+/// [`ZeroOrderSettings::problems`], [`RobustGuess::fits`]); how a valid
+/// problem ends is the result's status.
 pub fn solve_zero_order<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+    start: Option<&RobustGuess>,
+    log: impl FnMut(&ZeroOrderIteration),
+) -> Result<ZeroOrder, SpecError> {
+    check_problem(model, spec, settings)?;
+    if let Some(start) = start {
+        start.fits(spec, (M::NS, M::NQ))?;
+    }
+    Ok(solve_checked(model, spec, settings, start, log))
+}
+
+/// `Ok` if `spec` and `settings` fit `model`; else the first problem.
+pub(super) fn check_problem<M: Model>(
+    model: &M,
+    spec: &OcpSpec,
+    settings: &ZeroOrderSettings,
+) -> Result<(), SpecError> {
+    SpecError::first(spec.problems(model))?;
+    SpecError::first(settings.problems::<M>())
+}
+
+/// [`solve_zero_order`] of a checked problem.
+pub(super) fn solve_checked<M: Model>(
     model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
