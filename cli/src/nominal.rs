@@ -190,10 +190,9 @@ fn measure_index<M: Model>(name: &str) -> Option<usize> {
     M::MEASURES.iter().position(|m| *m == name)
 }
 
-/// The strength τ: the bound of σx (of the first constraint for a model
-/// without σx).
+/// The strength τ: the bound of σx (`None` for a model without σx).
 fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
-    let k = measure_index::<M>("sigma_x").unwrap_or(0);
+    let k = measure_index::<M>("sigma_x")?;
     solution.bounds.get(k).copied()
 }
 
@@ -450,13 +449,18 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
         solution.time, solution.iterations, solution.kkt_residual, solution.max_defect
     );
     let between = &solution.between_nodes;
-    let maxima: Vec<String> = M::MEASURES
-        .iter()
-        .zip(&between.measures)
-        .map(|(name, e)| format!("max {} = {}", pretty(name), short(e.max)))
+    let maxima: Vec<String> = (M::MEASURES.iter().zip(&between.measures))
+        .zip(&solution.bounds)
+        .map(|((name, e), bound)| {
+            format!(
+                "max {} = {} (≤ {})",
+                pretty(name),
+                short(e.max),
+                short(*bound)
+            )
+        })
         .collect();
-    let tau = tau::<M>(solution).map_or_else(|| "-".to_owned(), short);
-    println!("{}; τ = {tau}", maxima.join(", "));
+    println!("{}", maxima.join(", "));
     println!("violation between nodes: {}", violations::<M>(solution));
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("wrote {}", files.join(", "));

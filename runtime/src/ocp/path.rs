@@ -53,9 +53,13 @@ pub fn piece_scales<M: Model>(model: &M) -> Vec<f64> {
                 .iter()
                 .position(|m| *m == name)
                 .expect("piece of a constraint");
-            1.0 / bounds[k].abs().max(1e-300)
+            let beta = bounds[k].abs();
+            if beta > 0.0 && beta.is_finite() {
+                1.0 / beta
+            } else {
+                1.0
+            }
         })
-        .map(|s| if s.is_finite() && s > 0.0 { s } else { 1.0 })
         .collect()
 }
 
