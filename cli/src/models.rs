@@ -1,6 +1,7 @@
 //! `vitrum models`: the built-in models, one line each — the name the
-//! scenarios and `vitrum eval` use, the spec's model, and its sizes: states
-//! s = (θ, θ̇, u), inputs v = u̇, disturbances w, smooth constraint pieces.
+//! scenarios and `vitrum eval` use, the spec's model, its spec and scenario
+//! files (in `models/`), and its sizes: states s = (θ, θ̇, u), inputs v = u̇,
+//! disturbances w, smooth constraint pieces.
 
 use vitrum::Model;
 use vitrum_models::WithModel;
@@ -33,14 +34,17 @@ impl WithModel for Describe {
 /// Runs `vitrum models`.
 pub fn run() -> Result<(), String> {
     println!(
-        "{:<14}  {:<14}  {:>6}  {:>6}  {:>12}  constraint pieces",
-        "name", "spec", "states", "inputs", "disturbances"
+        "{:<14}  {:<14}  {:<21}  {:<19}  {:>6}  {:>6}  {:>12}  constraint pieces",
+        "name", "spec", "spec file", "scenario", "states", "inputs", "disturbances"
     );
-    for name in vitrum_models::NAMES {
-        let m = vitrum_models::with_model(name, Describe).map_err(|e| e.to_string())?;
+    for source in vitrum_models::MODELS {
+        let m = vitrum_models::with_model(source.name, Describe).map_err(|e| e.to_string())?;
         println!(
-            "{name:<14}  {:<14}  {:>6}  {:>6}  {:>12}  {}: {}",
+            "{:<14}  {:<14}  {:<21}  {:<19}  {:>6}  {:>6}  {:>12}  {}: {}",
+            source.name,
             m.spec,
+            source.spec_file,
+            source.scenario_file,
             m.states,
             m.inputs,
             m.disturbances,

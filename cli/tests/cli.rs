@@ -128,14 +128,16 @@ fn models_lists_every_built_in_model_with_its_sizes() {
     let (ok, stdout, stderr) = vitrum(&["models"]);
     assert!(ok, "{stderr}");
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 2, "{stdout}");
+    assert_eq!(lines.len(), 1 + vitrum_models::MODELS.len(), "{stdout}");
     assert!(lines[0].starts_with("name"), "{stdout}");
     let fields: Vec<&str> = lines[1].split_whitespace().collect();
     assert_eq!(
-        fields[..7],
+        fields[..9],
         [
             "youbot-glass",
             "YoubotGlass",
+            "youbot_glass.vitrum",
+            "youbot_glass.toml",
             "9",
             "3",
             "3",
@@ -145,6 +147,15 @@ fn models_lists_every_built_in_model_with_its_sizes() {
         "{stdout}"
     );
     assert!(lines[1].ends_with("sigma_y[--]"), "{stdout}");
+    let tray: Vec<&str> = lines[2].split_whitespace().collect();
+    assert_eq!(
+        tray[..3],
+        ["two-link-tray", "TwoLinkTray", "two_link_tray.vitrum"]
+    );
+    assert!(
+        lines[2].ends_with("4: slide[+], slide[-], tip[+], tip[-]"),
+        "{stdout}"
+    );
     // Every listed name is one `eval` knows.
     eval(&["eval", fields[0], "--state", START]);
 }
@@ -304,19 +315,32 @@ fn nominal_writes_json_csv_and_figures() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The `between_nodes` breakdown of a `nominal.json`: per joint θ, θ̇ and u
-/// `{min, max, lo, hi, violation}` with `violation = max(0, max − hi, lo −
-/// min)` (θ̇ unbounded here: null bounds), per measure `{max, bound,
-/// violation}` agreeing with `max_<measure>` and `tau`; and
-/// `max_violation_between_nodes` the largest of them all.
+/// The `between_nodes` breakdown of the case study's `nominal.json`
+/// ([`check_between_nodes_of`]), with Table I's bounds and each strain's
+/// bound `tau`.
 fn check_between_nodes(v: &Value) {
+    check_between_nodes_of(v, 3, &["sigma_x", "sigma_y"]);
+    let between = &v["between_nodes"];
+    assert_eq!(between["theta"][2]["hi"].as_f64(), Some(2.88));
+    assert_eq!(between["u"][2]["lo"].as_f64(), Some(-1.0));
+    for name in ["sigma_x", "sigma_y"] {
+        assert_eq!(between[name]["bound"].as_f64(), v["tau"].as_f64(), "{name}");
+    }
+}
+
+/// The `between_nodes` breakdown of a `nominal.json` for `nq` joints and
+/// the constraint `measures`: per joint θ, θ̇ and u `{min, max, lo, hi,
+/// violation}` with `violation = max(0, max − hi, lo − min)` (θ̇ unbounded
+/// here: null bounds), per measure `{max, bound, violation}` agreeing with
+/// `max_<measure>`; and `max_violation_between_nodes` the largest of them.
+fn check_between_nodes_of(v: &Value, nq: usize, measures: &[&str]) {
     let between = &v["between_nodes"];
     let mut largest: f64 = 0.0;
     for kind in ["theta", "theta_dot", "u"] {
         let joints = between[kind]
             .as_array()
             .unwrap_or_else(|| panic!("{kind}: {between}"));
-        assert_eq!(joints.len(), 3, "{kind}");
+        assert_eq!(joints.len(), nq, "{kind}");
         for e in joints {
             let f = |key: &str| e[key].as_f64();
             let (min, max, violation) = (
@@ -336,9 +360,7 @@ fn check_between_nodes(v: &Value) {
             largest = largest.max(violation);
         }
     }
-    assert_eq!(between["theta"][2]["hi"].as_f64(), Some(2.88));
-    assert_eq!(between["u"][2]["lo"].as_f64(), Some(-1.0));
-    for name in ["sigma_x", "sigma_y"] {
+    for name in measures {
         let e = &between[name];
         let (max, bound, violation) = (
             e["max"].as_f64().unwrap(),
@@ -346,7 +368,6 @@ fn check_between_nodes(v: &Value) {
             e["violation"].as_f64().unwrap(),
         );
         assert_eq!(Some(max), v[format!("max_{name}")].as_f64(), "{name}");
-        assert_eq!(Some(bound), v["tau"].as_f64(), "{name}");
         assert_eq!(violation, (max - bound).max(0.0), "{name}");
         largest = largest.max(violation);
     }
@@ -378,6 +399,39 @@ fn nominal_by_default_holds_every_path_constraint_between_nodes() {
     let sigma = v["between_nodes"]["sigma_x"]["violation"].as_f64().unwrap();
     assert!(sigma <= 3e-3 * 45e3, "σx violation {sigma}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every built-in model's scenario is solved by `vitrum nominal`, and the
+/// summary and `nominal.json` name that model's constraints with their
+/// bounds.
+#[test]
+fn nominal_solves_every_built_in_scenario() {
+    for source in vitrum_models::MODELS {
+        let dir = temp_dir(&format!("nominal-{}", source.name));
+        let scenario = format!("models/{}", source.scenario_file);
+        let out = dir.to_str().unwrap();
+        let (ok, stdout, stderr) = vitrum(&["nominal", "--scenario", &scenario, "--out", out]);
+        assert!(ok, "vitrum nominal {scenario} failed: {stderr}");
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap())
+                .unwrap();
+        assert_eq!(v["status"], "solved", "{scenario}: {stdout}");
+        let (nq, measures) = vitrum_models::with_model(source.name, Measures).unwrap();
+        check_between_nodes_of(&v, nq, measures);
+        let bounds = stdout.lines().find(|l| l.starts_with("max ")).unwrap_or("");
+        assert_eq!(bounds.matches(" (≤ ").count(), measures.len(), "{stdout}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// The joints and the constraint measures of a built-in model.
+struct Measures;
+
+impl vitrum_models::WithModel for Measures {
+    type Output = (usize, &'static [&'static str]);
+    fn run<M: vitrum::Model + Clone + 'static>(self, _: M) -> Self::Output {
+        (M::NQ, M::MEASURES)
+    }
 }
 
 /// `--starts K` solves from K initial times and reports each; the winner
@@ -516,7 +570,7 @@ fn nominal_reports_bad_scenarios_with_their_place() {
     );
     assert!(
         stderr.contains(
-            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass)"
+            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, two-link-tray)"
         ),
         "{stderr}"
     );

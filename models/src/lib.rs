@@ -2,18 +2,21 @@
 //!
 //! - [`YoubotGlass`]: the KUKA youBot (3 joints) carrying a glass plate
 //!   (`youbot_glass.vitrum`, docs/model.md).
+//! - [`TwoLinkTray`]: a planar two-link arm carrying a tray held by friction
+//!   alone (`two_link_tray.vitrum`, docs/models.md).
 //!
 //! [`with_model`] selects one by name ([`NAMES`]).
 
 mod registry;
 
-pub use registry::{NAMES, UnknownModel, WithModel, with_model};
+pub use registry::{BuiltIn, MODELS, NAMES, UnknownModel, WithModel, with_model};
 
 vitrum::include_model!("youbot_glass.vitrum");
+vitrum::include_model!("two_link_tray.vitrum");
 
 /// The case-study scenario (`youbot_glass.toml`): the nominal time-optimal
 /// transfer of docs/problems.md with τ = 45 kPa.
-pub const YOUBOT_GLASS_SCENARIO: &str = include_str!("../youbot_glass.toml");
+pub const YOUBOT_GLASS_SCENARIO: &str = MODELS[0].scenario;
 
 /// The case study with Table I's literal τ = 45 MPa
 /// (`youbot_glass_table.toml`), under which the strain constraint is

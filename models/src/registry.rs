@@ -35,12 +35,37 @@ pub trait WithModel {
 #[error("unknown model `{name}` (built-in models: {known})", name = .0, known = NAMES.join(", "))]
 pub struct UnknownModel(pub String);
 
-/// Lists the built-in models, `"name" => Type`, once: [`NAMES`] and
-/// [`with_model`] are made from the list.
+/// A built-in model's sources: its spec and its scenario, as text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuiltIn {
+    /// The name scenarios and the CLI write (`youbot-glass`).
+    pub name: &'static str,
+    /// The spec file's name in this crate (`youbot_glass.vitrum`).
+    pub spec_file: &'static str,
+    /// The spec file's text.
+    pub spec: &'static str,
+    /// The scenario file's name in this crate (`youbot_glass.toml`).
+    pub scenario_file: &'static str,
+    /// Its scenario: a problem `vitrum nominal` solves (and, with a
+    /// `[robust]` table, `vitrum robust`).
+    pub scenario: &'static str,
+}
+
+/// Lists the built-in models, `"name" => Type, "spec file", "scenario file";`,
+/// once: [`NAMES`], [`MODELS`] and [`with_model`] are made from the list.
 macro_rules! built_in {
-    ($($name:literal => $model:ty),+ $(,)?) => {
+    ($($name:literal => $model:path, $spec:literal, $scenario:literal;)+) => {
         /// The names of the built-in models, as scenarios and the CLI write them.
         pub const NAMES: &[&str] = &[$($name),+];
+
+        /// The built-in models' sources, in the order of [`NAMES`].
+        pub const MODELS: &[BuiltIn] = &[$(BuiltIn {
+            name: $name,
+            spec_file: $spec,
+            spec: include_str!(concat!("../", $spec)),
+            scenario_file: $scenario,
+            scenario: include_str!(concat!("../", $scenario)),
+        }),+];
 
         /// `visitor.run(model)` with the built-in model called `name`.
         pub fn with_model<V: WithModel>(name: &str, visitor: V) -> Result<V::Output, UnknownModel> {
@@ -53,5 +78,6 @@ macro_rules! built_in {
 }
 
 built_in! {
-    "youbot-glass" => crate::YoubotGlass,
+    "youbot-glass" => crate::YoubotGlass, "youbot_glass.vitrum", "youbot_glass.toml";
+    "two-link-tray" => crate::TwoLinkTray, "two_link_tray.vitrum", "two_link_tray.toml";
 }

@@ -1,70 +1,102 @@
-//! Theorem 1 by Monte Carlo on the case study's robust solution (the
-//! zero-order scheme on the built-in scenario's `[robust]` table): the
+//! Theorem 1 by Monte Carlo on the robust solution of every built-in model
+//! whose scenario has a `[robust]` table (the zero-order scheme on it): the
 //! tube's feedback law on the nonlinear plant keeps every trajectory inside
 //! the tube and every path constraint satisfied for w(t) ∈ W — uniform in W
 //! and piecewise constant at several switching rates, on the boundary of W,
 //! and two greedy adversaries: one pushes the state outwards through the
-//! tube's boundary as fast as W allows, one pushes the most active strain
-//! piece up ([`vitrum::closed_loop`]). Without noise the law follows the
-//! tube's centre.
+//! tube's boundary as fast as W allows, one pushes the most active
+//! constraint piece up ([`vitrum::closed_loop`]). Without noise the law
+//! follows the tube's centre.
 
 mod common;
 
+use vitrum::Model;
 use vitrum::closed_loop::{ClosedLoop, Noise, TubeLaw};
 use vitrum::scenario::Scenario;
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
-use vitrum_models::YoubotGlass;
+use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
 
 #[test]
 fn the_robust_tube_contains_every_simulated_trajectory_and_keeps_every_constraint() {
-    let mut model = YoubotGlass::default();
-    let scenario =
-        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
-    let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
-    let result =
-        solve_zero_order(&model, &spec, &settings, None, |it| eprintln!("{it:?}")).unwrap();
-    assert_eq!(result.status, ZeroOrderStatus::Solved, "{}", result.message);
-    let tube = result.tube.unwrap();
-
-    // Without noise the plant (adaptive Dormand–Prince) follows the centre
-    // (RK4 with the tube's substeps) at every sample, nodes included.
-    let mut plant = ClosedLoop::new(
-        &model,
-        &spec,
-        &settings.disturbance,
-        settings.substeps,
-        tube.t[1] - tube.t[0],
-    )
-    .unwrap();
-    plant.record = true;
-    let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_piece).unwrap();
-    let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));
-    let mut gap: f64 = 0.0;
-    let mut samples = 0;
-    for (t, s) in &quiet.trajectory {
-        if let Some(j) = tube.t.iter().position(|tj| (tj - t).abs() <= 1e-12) {
-            samples += 1;
-            gap = (s.iter().zip(&tube.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
+    let mut checked = Vec::new();
+    for source in MODELS {
+        let scenario = Scenario::from_toml_str(source.scenario, source.scenario_file).unwrap();
+        if scenario.robust.is_some() {
+            with_model(source.name, TubeKeeps { scenario, source }).unwrap();
+            checked.push(source.name);
         }
     }
-    eprintln!("noise-free: largest |x − q| at {samples} samples = {gap:.2e}");
-    assert_eq!(samples, tube.t.len(), "every sample is a check point");
-    assert!(
-        gap <= 1e-6,
-        "the noise-free run leaves the centre by {gap:.2e}"
-    );
-    let worst = common::tube_law_campaign(&model, &spec, &tube, &result.law, &settings, 210, 11);
-    eprintln!("over 210 runs: {worst:?}");
-    assert_eq!(worst.failed_runs, 0, "{worst:?}");
-    assert_eq!(worst.tube_escapes, 0, "runs left the tube: {worst:?}");
-    assert_eq!(
-        worst.violating_runs, 0,
-        "runs violated a path constraint: {worst:?}"
-    );
-    // The tube is not trivially large: the adversaries reach a sizeable
-    // part of it.
-    assert!(
-        worst.max_excursion > Some(0.05),
-        "the tube is far larger than any trajectory: {worst:?}"
-    );
+    assert!(checked.contains(&"youbot-glass"), "{checked:?}");
+}
+
+/// The check on one model: 210 runs of its tube's law.
+struct TubeKeeps {
+    scenario: Scenario,
+    source: &'static BuiltIn,
+}
+
+impl WithModel for TubeKeeps {
+    type Output = ();
+    fn run<M: Model + Clone + 'static>(self, model: M) {
+        let name = self.source.name;
+        let mut model = model;
+        let (spec, settings) = self.scenario.resolve_robust(&mut model).unwrap();
+        let result = solve_zero_order(&model, &spec, &settings, None, |it| {
+            eprintln!("{name}: {it:?}")
+        })
+        .unwrap();
+        assert_eq!(
+            result.status,
+            ZeroOrderStatus::Solved,
+            "{name}: {}",
+            result.message
+        );
+        let tube = result.tube.unwrap();
+
+        // Without noise the plant (adaptive Dormand–Prince) follows the centre
+        // (RK4 with the tube's substeps) at every sample, nodes included.
+        let mut plant = ClosedLoop::new(
+            &model,
+            &spec,
+            &settings.disturbance,
+            settings.substeps,
+            tube.t[1] - tube.t[0],
+        )
+        .unwrap();
+        plant.record = true;
+        let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_piece).unwrap();
+        let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));
+        let mut gap: f64 = 0.0;
+        let mut samples = 0;
+        for (t, s) in &quiet.trajectory {
+            if let Some(j) = tube.t.iter().position(|tj| (tj - t).abs() <= 1e-12) {
+                samples += 1;
+                gap = (s.iter().zip(&tube.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
+            }
+        }
+        eprintln!("{name}: noise-free: largest |x − q| at {samples} samples = {gap:.2e}");
+        assert_eq!(samples, tube.t.len(), "every sample is a check point");
+        assert!(
+            gap <= 1e-6,
+            "{name}: the noise-free run leaves the centre by {gap:.2e}"
+        );
+        let worst =
+            common::tube_law_campaign(&model, &spec, &tube, &result.law, &settings, 210, 11);
+        eprintln!("{name}: over 210 runs: {worst:?}");
+        assert_eq!(worst.failed_runs, 0, "{name}: {worst:?}");
+        assert_eq!(
+            worst.tube_escapes, 0,
+            "{name}: runs left the tube: {worst:?}"
+        );
+        assert_eq!(
+            worst.violating_runs, 0,
+            "{name}: runs violated a path constraint: {worst:?}"
+        );
+        // The tube is not trivially large: the adversaries reach a sizeable
+        // part of it.
+        assert!(
+            worst.max_excursion > Some(0.05),
+            "{name}: the tube is far larger than any trajectory: {worst:?}"
+        );
+    }
 }

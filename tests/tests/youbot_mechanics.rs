@@ -1,6 +1,6 @@
-//! The youBot model's mechanics: Γ symmetric positive definite, rest under
-//! the gravity-holding torque, the sanity values of docs/model.md, energy
-//! conservation, the drawing points against the geometry.
+//! The youBot model's mechanics beyond the checks of every built-in model
+//! (`built_in_models.rs`): the sanity values of docs/model.md, the adaptive
+//! integrator's energy, the drawing points against the geometry.
 
 mod common;
 
@@ -12,45 +12,6 @@ fn eval(f: impl Fn(&YoubotGlass, &[f64], &[f64], &mut [f64]), s: &[f64], n: usiz
     let mut out = vec![0.0; n];
     f(&YoubotGlass::default(), s, &[0.0; 3], &mut out);
     out
-}
-
-#[test]
-fn mass_matrix_is_symmetric_positive_definite() {
-    let mut r = rng(1);
-    for _ in 0..1000 {
-        let s = state(&mut r);
-        let g = eval(|m, s, w, o| m.mass_matrix(s, w, o), &s, 9);
-        let a = nalgebra::Matrix3::from_row_slice(&g);
-        assert!(
-            (a - a.transpose()).abs().max() <= 1e-15 * a.abs().max(),
-            "Γ not symmetric at {s:?}"
-        );
-        let eig = a.symmetric_eigen().eigenvalues;
-        assert!(
-            eig.min() > 0.0,
-            "Γ not positive definite at {s:?}: eigenvalues {eig:?}"
-        );
-    }
-}
-
-#[test]
-fn gravity_holding_torque_keeps_the_arm_at_rest() {
-    let mut r = rng(2);
-    for _ in 0..200 {
-        let mut s = state(&mut r);
-        s[3..6].fill(0.0);
-        let h = eval(|m, s, w, o| m.bias(s, w, o), &s, 3);
-        for i in 0..3 {
-            s[6 + i] = -h[i];
-        }
-        let f = eval(|m, s, w, o| m.dynamics(s, w, o), &s, 9);
-        for (i, a) in f[3..6].iter().enumerate() {
-            assert!(
-                a.abs() < 1e-12,
-                "θ̈{i} = {a} at rest under u = −h, s = {s:?}"
-            );
-        }
-    }
 }
 
 #[test]
@@ -70,38 +31,6 @@ fn design_sanity_values_at_the_start_pose() {
     let loads = eval(|m, s, w, o| m.loads(s, w, o), &s, 6);
     let weight = 2500.0 * 0.7 * 0.1 * 0.002 * 9.81;
     assert!((loads[2] - weight).abs() < 1e-12 && loads[0].abs() < 1e-12 && loads[1].abs() < 1e-12);
-}
-
-/// `E = Ek + Ep` along an RK4 trajectory with u = 0, w = 0 (no work done).
-#[test]
-fn energy_is_conserved_without_torque() {
-    let m = YoubotGlass::default();
-    let energy = |s: &[f64; 9]| {
-        let mut e = [0.0; 2];
-        m.energy(s, &[0.0; 3], &mut e);
-        e[0] + e[1]
-    };
-    let rhs = |s: &[f64; 9]| {
-        let mut f = [0.0; 9];
-        m.dynamics(s, &[0.0; 3], &mut f);
-        f
-    };
-    let mut s = [0.3, -0.4, 1.0, 1.5, -2.0, 2.5, 0.0, 0.0, 0.0];
-    let e0 = energy(&s);
-    let (steps, dt) = (20_000, 1.0 / 20_000.0);
-    let mut worst: f64 = 0.0;
-    for _ in 0..steps {
-        let add = |a: &[f64; 9], k: &[f64; 9], h: f64| std::array::from_fn(|i| a[i] + h * k[i]);
-        let k1 = rhs(&s);
-        let k2 = rhs(&add(&s, &k1, dt / 2.0));
-        let k3 = rhs(&add(&s, &k2, dt / 2.0));
-        let k4 = rhs(&add(&s, &k3, dt));
-        s = std::array::from_fn(|i| s[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        worst = worst.max(((energy(&s) - e0) / e0).abs());
-    }
-    let moved = (s[0] - 0.3).abs() + (s[1] + 0.4).abs() + (s[2] - 1.0).abs();
-    assert!(moved > 0.5, "the arm should have moved");
-    assert!(worst <= 1e-8, "relative energy drift {worst:e}");
 }
 
 /// The adaptive Dormand–Prince integrator conserves energy too, and agrees

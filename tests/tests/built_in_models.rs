@@ -1,0 +1,541 @@
+//! The checks every built-in model passes, one suite for all of them
+//! (`vitrum_models::MODELS`), each against an independent reference: Γ
+//! symmetric positive definite and the gravity-holding torque at rest,
+//! energy conserved without torque, every generated derivative against
+//! central differences of the function it differentiates, the interval
+//! versions enclosing densely sampled points, and the emitted Rust against
+//! the tape interpreter. States are sampled in the box of the model's
+//! scenario: its θ and u bounds, |θ̇| ≤ 3 where unbounded, |wᵢ| ≤ 0.5.
+
+mod common;
+
+use common::{central_difference, rng};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use vitrum::scenario::Scenario;
+use vitrum::{Interval, Model, Parameters, Scalar};
+use vitrum_codegen::Compiled;
+use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
+
+/// A check of one model, run on every built-in model by [`each_model`].
+trait Check: Copy {
+    fn run<M: Model + Clone + 'static>(self, model: &M, domain: &Domain);
+}
+
+/// Where a model's states and disturbances are sampled, and its sources.
+struct Domain {
+    /// `[lo, hi]` of each state component, then of each disturbance.
+    ranges: Vec<(f64, f64)>,
+    ns: usize,
+    source: &'static BuiltIn,
+}
+
+impl Domain {
+    /// The box of `source`'s scenario for `model` (its parameters set as
+    /// the scenario says).
+    fn of<M: Model>(source: &'static BuiltIn, model: &mut M) -> Domain {
+        let scenario = Scenario::from_toml_str(source.scenario, source.scenario_file)
+            .unwrap_or_else(|e| panic!("{}: {e}", source.scenario_file));
+        let spec = scenario.resolve(model).expect("the scenario resolves");
+        let finite = |(lo, hi): (f64, f64)| {
+            if lo.is_finite() && hi.is_finite() {
+                (lo, hi)
+            } else {
+                (-3.0, 3.0)
+            }
+        };
+        let states = spec.state_bounds().into_iter().map(finite);
+        let ranges = states.chain((0..M::NW).map(|_| (-0.5, 0.5))).collect();
+        Domain {
+            ranges,
+            ns: M::NS,
+            source,
+        }
+    }
+
+    /// A random point z = (s, w) of the box.
+    fn point(&self, r: &mut ChaCha8Rng) -> Vec<f64> {
+        self.ranges
+            .iter()
+            .map(|&(lo, hi)| r.random_range(lo..hi))
+            .collect()
+    }
+
+    /// `count` random points, seeded.
+    fn points(&self, seed: u64, count: usize) -> Vec<Vec<f64>> {
+        let mut r = rng(seed);
+        (0..count).map(|_| self.point(&mut r)).collect()
+    }
+}
+
+struct Each<C> {
+    check: C,
+    source: &'static BuiltIn,
+}
+
+impl<C: Check> WithModel for Each<C> {
+    type Output = ();
+    fn run<M: Model + Clone + 'static>(self, mut model: M) {
+        let domain = Domain::of(self.source, &mut model);
+        self.check.run(&model, &domain);
+    }
+}
+
+/// Runs `check` on every built-in model.
+fn each_model(check: impl Check) {
+    for source in MODELS {
+        with_model(source.name, Each { check, source }).expect("a built-in model");
+    }
+}
+
+/// A generated function `f(model, s, w, out)` as a map of z = (s, w) to a
+/// fresh vector of `n`.
+fn at<M: Model>(
+    model: &M,
+    f: fn(&M, &[f64], &[f64], &mut [f64]),
+    n: usize,
+) -> impl Fn(&[f64]) -> Vec<f64> + '_ {
+    move |z: &[f64]| {
+        let mut out = vec![0.0; n];
+        f(model, &z[..M::NS], &z[M::NS..], &mut out);
+        out
+    }
+}
+
+/// Relative tolerance of the derivative checks.
+const TOL: f64 = 1e-6;
+/// Step of the central differences (error ~ h² f''' ≈ 1e-10 relative).
+const H: f64 = 1e-5;
+
+/// Asserts `analytic[i·cols + j − first] ≈ ∂value_i/∂z_j` for `j` in
+/// `columns`, relative to the largest entry of row i (at least 1).
+fn check_jacobian(
+    name: &str,
+    value: &dyn Fn(&[f64]) -> Vec<f64>,
+    analytic: &[f64],
+    columns: std::ops::Range<usize>,
+    z: &[f64],
+) {
+    let cols = columns.len();
+    let first = columns.start;
+    for j in columns {
+        let fd = central_difference(value, z, j, H);
+        for (i, d) in fd.iter().enumerate() {
+            let a = analytic[i * cols + (j - first)];
+            let row_scale = (0..cols)
+                .map(|k| analytic[i * cols + k].abs())
+                .fold(1.0, f64::max);
+            assert!(
+                (a - d).abs() <= TOL * row_scale,
+                "{name}[{i}][{j}] = {a:e}, finite difference {d:e} (row scale {row_scale:e}) at z = {z:?}"
+            );
+        }
+    }
+}
+
+fn assert_symmetric(block: &[f64], n: usize) {
+    for i in 0..n {
+        for j in 0..i {
+            assert_eq!(
+                block[i * n + j],
+                block[j * n + i],
+                "Hessian not symmetric at ({i}, {j})"
+            );
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct MassMatrix;
+
+impl Check for MassMatrix {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let nq = M::NQ;
+        for z in d.points(1, 1000) {
+            let g = at(m, M::mass_matrix, nq * nq)(&z);
+            let a = nalgebra::DMatrix::from_row_slice(nq, nq, &g);
+            let name = d.source.name;
+            assert!(
+                (&a - a.transpose()).abs().max() <= 1e-15 * a.abs().max(),
+                "{name}: Γ not symmetric at {z:?}"
+            );
+            let eig = a.symmetric_eigenvalues();
+            assert!(
+                eig.min() > 0.0,
+                "{name}: Γ not positive definite at {z:?}: eigenvalues {eig:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn mass_matrices_are_symmetric_positive_definite() {
+    each_model(MassMatrix);
+}
+
+#[derive(Clone, Copy)]
+struct GravityHolding;
+
+impl Check for GravityHolding {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let nq = M::NQ;
+        for mut z in d.points(2, 200) {
+            z[nq..2 * nq].fill(0.0);
+            z[M::NS..].fill(0.0);
+            let h = at(m, M::bias, nq)(&z);
+            for i in 0..nq {
+                z[2 * nq + i] = -h[i];
+            }
+            let f = at(m, M::dynamics, M::NS)(&z);
+            for (i, a) in f[nq..2 * nq].iter().enumerate() {
+                assert!(
+                    a.abs() < 1e-12,
+                    "{}: θ̈{i} = {a} at rest under u = −h, s = {z:?}",
+                    d.source.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_gravity_holding_torque_keeps_every_arm_at_rest() {
+    each_model(GravityHolding);
+}
+
+#[derive(Clone, Copy)]
+struct Energy;
+
+impl Check for Energy {
+    /// `E = Ek + Ep` along an RK4 trajectory (h = 5e-5 s, 1 s) from a
+    /// random pose and rates with u = 0, w = 0: no work is done.
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (ns, nq) = (M::NS, M::NQ);
+        let mut s = d.point(&mut rng(3))[..ns].to_vec();
+        s[2 * nq..].fill(0.0);
+        let w = vec![0.0; M::NW];
+        let energy = |s: &[f64]| {
+            let mut e = [0.0; 2];
+            m.energy(s, &w, &mut e);
+            e[0] + e[1]
+        };
+        let rhs = |s: &[f64]| {
+            let mut f = vec![0.0; ns];
+            m.dynamics(s, &w, &mut f);
+            f
+        };
+        let add = |a: &[f64], k: &[f64], h: f64| -> Vec<f64> {
+            a.iter().zip(k).map(|(a, k)| a + h * k).collect()
+        };
+        let (e0, start) = (energy(&s), s.clone());
+        let (steps, dt) = (20_000, 1.0 / 20_000.0);
+        let mut worst: f64 = 0.0;
+        for _ in 0..steps {
+            let k1 = rhs(&s);
+            let k2 = rhs(&add(&s, &k1, dt / 2.0));
+            let k3 = rhs(&add(&s, &k2, dt / 2.0));
+            let k4 = rhs(&add(&s, &k3, dt));
+            for i in 0..ns {
+                s[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            worst = worst.max(((energy(&s) - e0) / e0.abs().max(1.0)).abs());
+        }
+        let moved: f64 = (0..nq).map(|i| (s[i] - start[i]).abs()).sum();
+        let name = d.source.name;
+        assert!(moved > 0.5, "{name}: the arm should have moved");
+        assert!(worst <= 1e-8, "{name}: relative energy drift {worst:e}");
+    }
+}
+
+#[test]
+fn energy_is_conserved_without_torque() {
+    each_model(Energy);
+}
+
+#[derive(Clone, Copy)]
+struct Jacobians;
+
+impl Check for Jacobians {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (ns, nw) = (M::NS, M::NW);
+        let f = at(m, M::dynamics, ns);
+        for z in d.points(10, 100) {
+            let js = at(m, M::jac_s, ns * ns)(&z);
+            let jw = at(m, M::jac_w, ns * nw)(&z);
+            check_jacobian("∂f/∂s", &f, &js, 0..ns, &z);
+            check_jacobian("∂f/∂w", &f, &jw, ns..ns + nw, &z);
+        }
+    }
+}
+
+#[test]
+fn jacobians_of_f_match_finite_differences() {
+    each_model(Jacobians);
+}
+
+#[derive(Clone, Copy)]
+struct Hessians;
+
+impl Check for Hessians {
+    /// The Hessian of each listed row of f against differences of its
+    /// generated gradient; every row not listed has a constant gradient.
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (ns, nw, nz) = (M::NS, M::NW, M::NS + M::NW);
+        let rows = M::HESSIAN_ROWS;
+        let grad = |row: usize| {
+            move |z: &[f64]| {
+                let js = at(m, M::jac_s, ns * ns)(z);
+                let jw = at(m, M::jac_w, ns * nw)(z);
+                [&js[row * ns..(row + 1) * ns], &jw[row * nw..(row + 1) * nw]].concat()
+            }
+        };
+        for z in d.points(11, 100) {
+            let hess = at(m, M::hessians, rows.len() * nz * nz)(&z);
+            for row in 0..ns {
+                let name = format!("{}: ∇²f{row}", d.source.name);
+                match rows.iter().position(|&r| r == row) {
+                    Some(k) => {
+                        let block = &hess[k * nz * nz..(k + 1) * nz * nz];
+                        assert_symmetric(block, nz);
+                        check_jacobian(&name, &grad(row), block, 0..nz, &z);
+                    }
+                    None => check_jacobian(&name, &grad(row), &vec![0.0; nz * nz], 0..nz, &z),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn hessians_of_f_match_finite_differences_of_its_jacobians() {
+    each_model(Hessians);
+}
+
+#[derive(Clone, Copy)]
+struct ConstraintDerivatives;
+
+impl Check for ConstraintDerivatives {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (ns, nz) = (M::NS, M::NS + M::NW);
+        let np = M::CONSTRAINTS.len();
+        let c = at(m, M::constraints, np);
+        for z in d.points(12, 100) {
+            let jac = at(m, M::constraint_jac, np * ns)(&z);
+            check_jacobian("∂c/∂s", &c, &jac, 0..ns, &z);
+            let hess = at(m, M::constraint_hessians, np * nz * nz)(&z);
+            for k in 0..np {
+                let block = &hess[k * nz * nz..(k + 1) * nz * nz];
+                assert_symmetric(block, nz);
+                // The s-rows against ∂c/∂s; the w-rows against ∂²c/∂w∂z by
+                // differencing c twice.
+                let grad_s =
+                    |z: &[f64]| at(m, M::constraint_jac, np * ns)(z)[k * ns..(k + 1) * ns].to_vec();
+                let s_rows: Vec<f64> = (0..ns)
+                    .flat_map(|i| block[i * nz..i * nz + nz].to_vec())
+                    .collect();
+                let name = format!("{}: ∇²{}", d.source.name, M::CONSTRAINTS[k]);
+                check_jacobian(&name, &grad_s, &s_rows, 0..nz, &z);
+                let ck = |z: &[f64]| vec![c(z)[k]];
+                for i in ns..nz {
+                    for j in 0..nz {
+                        let dci = |z: &[f64]| central_difference(ck, z, i, 1e-4);
+                        let fd = central_difference(dci, &z, j, 1e-4)[0];
+                        let a = block[i * nz + j];
+                        assert!(
+                            (a - fd).abs() <= 1e-4 * a.abs().max(1.0),
+                            "{name}: w-row [{i}][{j}]: {a} vs {fd}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn constraint_derivatives_match_finite_differences() {
+    each_model(ConstraintDerivatives);
+}
+
+#[derive(Clone, Copy)]
+struct Enclosures;
+
+type Eval<M, S> = fn(&M, &[S], &[S], &mut [S]);
+
+impl Enclosures {
+    /// A random box of the domain: centre inside, half-widths up to
+    /// `radius` of each coordinate's range.
+    fn random_box(d: &Domain, r: &mut ChaCha8Rng, radius: f64) -> Vec<Interval> {
+        (d.ranges.iter())
+            .map(|&(lo, hi)| {
+                let c = r.random_range(lo..hi);
+                let h = r.random_range(0.0..radius) * (hi - lo);
+                Interval::new(c - h, c + h)
+            })
+            .collect()
+    }
+
+    /// A point of the box, on its faces one time in four per coordinate.
+    fn sample(r: &mut ChaCha8Rng, b: &[Interval]) -> Vec<f64> {
+        b.iter()
+            .map(|x| match r.random_range(0..8) {
+                0 => x.lo(),
+                1 => x.hi(),
+                _ => r.random_range(x.lo()..=x.hi()),
+            })
+            .collect()
+    }
+
+    /// `points` samples in each of `boxes` boxes of `radius`; the number of
+    /// point evaluations.
+    #[allow(clippy::too_many_arguments)]
+    fn check<M: Model>(
+        m: &M,
+        d: &Domain,
+        name: &str,
+        (fi, ff): (Eval<M, Interval>, Eval<M, f64>),
+        n: usize,
+        (boxes, points): (usize, usize),
+        radius: f64,
+    ) -> usize {
+        let ns = d.ns;
+        let mut r = rng(40 + n as u64);
+        let mut enclosure = vec![Interval::point(0.0); n];
+        let mut value = vec![0.0; n];
+        for _ in 0..boxes {
+            let b = Self::random_box(d, &mut r, radius);
+            fi(m, &b[..ns], &b[ns..], &mut enclosure);
+            for _ in 0..points {
+                let z = Self::sample(&mut r, &b);
+                ff(m, &z[..ns], &z[ns..], &mut value);
+                for k in 0..n {
+                    assert!(
+                        enclosure[k].contains(value[k]),
+                        "{}: {name}[{k}] = {} outside {:?} at z = {z:?} in box {b:?}",
+                        d.source.name,
+                        value[k],
+                        enclosure[k]
+                    );
+                }
+            }
+        }
+        boxes * points
+    }
+}
+
+impl Check for Enclosures {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (ns, nz) = (M::NS, M::NS + M::NW);
+        let nh = M::HESSIAN_ROWS.len() * nz * nz;
+        let nc = M::CONSTRAINTS.len();
+        let mut total = 0;
+        for radius in [0.002, 0.02, 0.1] {
+            let dense = (100, 100);
+            let check = |name: &str, f: (Eval<M, Interval>, Eval<M, f64>), n, counts| {
+                Self::check(m, d, name, f, n, counts, radius)
+            };
+            total += check("dynamics", (M::dynamics, M::dynamics), ns, dense);
+            total += check("jac_s", (M::jac_s, M::jac_s), ns * ns, dense);
+            total += check("hessians", (M::hessians, M::hessians), nh, dense);
+            total += check("constraints", (M::constraints, M::constraints), nc, dense);
+            let nm = M::MEASURES.len();
+            total += check("measures", (M::measures, M::measures), nm, dense);
+            let hessians: (Eval<M, _>, Eval<M, _>) =
+                (M::constraint_hessians, M::constraint_hessians);
+            total += check("constraint_hessians", hessians, nc * nz * nz, (20, 50));
+        }
+        assert!(total >= 100_000, "only {total} sampled points");
+    }
+}
+
+#[test]
+fn intervals_enclose_sampled_points() {
+    each_model(Enclosures);
+}
+
+/// The spec of `d` compiled at test time, for the tape interpreter.
+fn compiled(d: &Domain) -> Compiled {
+    let src = d.source.spec;
+    vitrum_codegen::compile_str(src)
+        .unwrap_or_else(|e| panic!("{}", e.render(src, d.source.spec_file)))
+}
+
+/// Calls the generated function `name` (point `r` only for `load_integrands`).
+fn emitted<M: Model, S: Scalar>(m: &M, name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) {
+    match name {
+        "dynamics" => m.dynamics(s, w, out),
+        "jac_s" => m.jac_s(s, w, out),
+        "jac_w" => m.jac_w(s, w, out),
+        "hessians" => m.hessians(s, w, out),
+        "mass_matrix" => m.mass_matrix(s, w, out),
+        "bias" => m.bias(s, w, out),
+        "energy" => m.energy(s, w, out),
+        "points" => m.points(s, w, out),
+        "constraints" => m.constraints(s, w, out),
+        "constraint_jac" => m.constraint_jac(s, w, out),
+        "constraint_hessians" => m.constraint_hessians(s, w, out),
+        "measures" => m.measures(s, w, out),
+        "bounds" => m.bounds(s, w, out),
+        "loads" => m.loads(s, w, out),
+        "load_integrands" => m.load_integrands(s, w, r, out),
+        other => panic!("test does not know `{other}`"),
+    }
+}
+
+/// Every function of the tape and of the emitted code at z = (s, w) (and
+/// the payload point r), at the model's parameter values: equal.
+fn compare<M: Model, S: Scalar>(m: &M, c: &Compiled, z: &[S], r: &[S]) {
+    let (s, w) = z.split_at(M::NS);
+    assert_eq!(c.model.params.len(), M::Params::NAMES.len());
+    let params: Vec<S> = (0..c.model.params.len())
+        .map(|i| S::from_f64(m.params().get(i)))
+        .collect();
+    let mut work = Vec::new();
+    for f in &c.functions.functions {
+        let mut inputs = [s, w, &params].concat();
+        if f.reads_point {
+            inputs.extend_from_slice(r);
+        }
+        let mut interpreted = vec![S::from_f64(0.0); f.n_out()];
+        f.tape.eval(&inputs, &mut interpreted, &mut work);
+        let mut generated = vec![S::from_f64(0.0); f.n_out()];
+        emitted(m, f.name, s, w, r, &mut generated);
+        assert_eq!(
+            interpreted, generated,
+            "`{}` differs between tape and emitted code",
+            f.name
+        );
+    }
+}
+
+#[derive(Clone, Copy)]
+struct TapeAgainstEmitted;
+
+impl Check for TapeAgainstEmitted {
+    /// Both run the same tape, so they agree to the bit, on `f64` and on
+    /// intervals; a code-generation bug shows as a mismatch.
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let c = compiled(d);
+        let names: Vec<&str> = c.functions.functions.iter().map(|f| f.name).collect();
+        assert_eq!(
+            names.len(),
+            15,
+            "every generated function is compared: {names:?}"
+        );
+        assert_eq!(c.functions.hessian_rows, M::HESSIAN_ROWS);
+        let r = [0.0001, 0.3, -0.02];
+        for z in d.points(20, 200) {
+            compare(m, &c, &z, &r);
+        }
+        let widen = |x: &f64| Interval::new(x - 0.01, x + 0.01);
+        for z in d.points(21, 20) {
+            let z: Vec<Interval> = z.iter().map(widen).collect();
+            compare(m, &c, &z, &r.map(|x| widen(&x)));
+        }
+    }
+}
+
+#[test]
+fn the_emitted_code_agrees_with_the_tape_interpreter() {
+    each_model(TapeAgainstEmitted);
+}
