@@ -64,6 +64,8 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     let _ = writeln!(w, "    const NQ: usize = {};", model.nq());
     let _ = writeln!(w, "    const NS: usize = {ns};");
     let _ = writeln!(w, "    const NW: usize = {nw};");
+    let mechanical = model.dynamics == crate::model::Dynamics::Mechanical;
+    let _ = writeln!(w, "    const MECHANICAL: bool = {mechanical};");
     let _ = writeln!(w, "    const HESSIAN_ROWS: &'static [usize] = &[{rows}];");
     let _ = writeln!(
         w,

@@ -1,12 +1,13 @@
 //! The functions generated for a model, each a [`Tape`].
 //!
-//! Every function reads the state `s = (θ, θ̇, u)`, the disturbance `w` and
+//! Every function reads the state `s = (θ, θ̇, u)` (explicit dynamics:
+//! `s = (x, u)`), the disturbance `w` and
 //! the parameters (and `load_integrands` also a payload point r); outputs are
 //! flat, matrices row-major. `z = (s, w)` is the variable of the Hessians.
 
 use crate::diff;
 use crate::graph::{Id, Node};
-use crate::model::Model;
+use crate::model::{Dynamics, Model};
 use crate::symbols::{Sym, vars};
 use crate::tape::Tape;
 
@@ -32,9 +33,8 @@ impl Function {
 
 /// Variables in tape-input order: s, w, parameters (then r, if `point`).
 pub fn inputs(model: &Model, point: bool) -> Vec<u32> {
-    let n = model.nq();
-    let mut v = vars(Sym::Coord, n);
-    v.extend(vars(Sym::Velocity, n));
+    let mut v = vars(Sym::Coord, model.coordinates.len);
+    v.extend(vars(Sym::Velocity, model.velocities()));
     v.extend(vars(Sym::Input, model.inputs.len));
     v.extend(vars(Sym::Disturbance, model.nw()));
     v.extend(vars(Sym::Param, model.params.len()));
@@ -110,8 +110,15 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
     let measures: Vec<Id> = model.constraints.iter().map(|c| c.measure).collect();
     let bounds: Vec<Id> = model.constraints.iter().map(|c| c.bound).collect();
 
+    let (f_doc, mechanics) = match model.dynamics {
+        Dynamics::Mechanical => ("`(θ̇ + w, Γ⁻¹(h + u), 0)`", ""),
+        Dynamics::Explicit => (
+            "`(der(x), der(u))` as the spec writes them",
+            " Zero: explicit dynamics have no mechanics.",
+        ),
+    };
     let list: Vec<(&'static str, String, Vec<Id>, bool)> = vec![
-        ("dynamics", format!("`f(s, w)` ({ns} entries): `(θ̇ + w, Γ⁻¹(h + u), 0)`."), model.f.clone(), false),
+        ("dynamics", format!("`f(s, w)` ({ns} entries): {f_doc}."), model.f.clone(), false),
         ("jac_s", format!("`∂f/∂s` ({ns}×{ns}, row-major)."), jac_s, false),
         ("jac_w", format!("`∂f/∂w` ({ns}×{nw}, row-major)."), jac_w, false),
         (
@@ -120,9 +127,9 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
             hess,
             false,
         ),
-        ("mass_matrix", format!("The mass matrix `Γ(θ)` ({nq}×{nq}, row-major)."), model.gamma.clone(), false),
-        ("bias", format!("The bias `h(θ, θ̇)` ({nq} entries): `Γ θ̈ = h + u`."), model.bias.clone(), false),
-        ("energy", "`[Ek, Ep]`: kinetic and potential energy.".into(), model.energy.to_vec(), false),
+        ("mass_matrix", format!("The mass matrix `Γ(θ)` ({nq}×{nq}, row-major).{mechanics}"), model.gamma.clone(), false),
+        ("bias", format!("The bias `h(θ, θ̇)` ({nq} entries): `Γ θ̈ = h + u`.{mechanics}"), model.bias.clone(), false),
+        ("energy", format!("`[Ek, Ep]`: kinetic and potential energy.{mechanics}"), model.energy.to_vec(), false),
         (
             "points",
             "World positions (3 each, `POINTS` of them): every body's centre of gravity in declaration order, then every box payload's eight corners.".into(),

@@ -1,6 +1,10 @@
 //! The lowered model: every quantity of a spec as expressions in one graph.
 //!
-//! State `s = (θ, θ̇, u)`, disturbance w; `f(s, w) = (θ̇ [+ w], Γ⁻¹(h + u [+ w]), 0)`.
+//! Mechanics: state `s = (θ, θ̇, u)`, disturbance w,
+//! `f(s, w) = (θ̇ [+ w], Γ⁻¹(h + u [+ w]), 0)`. Explicit dynamics: state
+//! `s = (x, u)`, `f(s, w) = (der(x), der(u))` as written, `der(u) = 0` unless
+//! given. Either way the runtime adds its control v to the rows of u
+//! (`ṡ = f(s, w) + G v`, `G = [0; I]`).
 
 use crate::graph::{Graph, Id};
 use crate::payload::Loads;
@@ -12,6 +16,18 @@ pub enum DisturbanceTarget {
     Velocity,
     /// `Γ θ̈ = h + u + w`.
     Torque,
+    /// Explicit dynamics: w enters where the equations use it.
+    Equations,
+}
+
+/// How a model's equations were given.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Dynamics {
+    /// Derived from bodies (Euler–Lagrange): `s = (θ, θ̇, u)`.
+    Mechanical,
+    /// Written as `der(…)` items: `s = (x, u)`; Γ, h and the energies are
+    /// zero, there are no points or payloads.
+    Explicit,
 }
 
 /// A named parameter with its default value.
@@ -74,19 +90,22 @@ pub struct Model {
     pub name: String,
     /// The graph holding every expression below.
     pub graph: Graph,
-    /// Coordinates θ.
+    /// How the equations were given.
+    pub dynamics: Dynamics,
+    /// Coordinates θ, or the states x of explicit dynamics.
     pub coordinates: ArrayName,
-    /// Inputs u (one generalised force per coordinate).
+    /// Inputs u (one generalised force per coordinate; explicit dynamics:
+    /// any number of rate-controlled states).
     pub inputs: ArrayName,
     /// Disturbance w and where it enters (`None`: no disturbance).
     pub disturbance: Option<(ArrayName, DisturbanceTarget)>,
     /// Parameters, in declaration order.
     pub params: Vec<Parameter>,
-    /// Mass matrix Γ (n×n, row-major).
+    /// Mass matrix Γ (NQ×NQ, row-major).
     pub gamma: Vec<Id>,
     /// Bias h.
     pub bias: Vec<Id>,
-    /// `f(s, w)` (2n + n entries).
+    /// `f(s, w)` (NS entries).
     pub f: Vec<Id>,
     /// Kinetic and potential energy.
     pub energy: [Id; 2],
@@ -101,13 +120,22 @@ pub struct Model {
 }
 
 impl Model {
-    /// Number of coordinates n.
+    /// Number of inputs (the runtime's controls v), NQ: one per coordinate
+    /// of a mechanism.
     pub fn nq(&self) -> usize {
-        self.coordinates.len
+        self.inputs.len
     }
-    /// State dimension `2n + n`.
+    /// Number of velocities in the state: n for a mechanism (θ̇), none for
+    /// explicit dynamics.
+    pub fn velocities(&self) -> usize {
+        match self.dynamics {
+            Dynamics::Mechanical => self.coordinates.len,
+            Dynamics::Explicit => 0,
+        }
+    }
+    /// State dimension: `n + n + NQ` (θ, θ̇, u) or `NX + NQ` (x, u).
     pub fn ns(&self) -> usize {
-        2 * self.nq() + self.inputs.len
+        self.coordinates.len + self.velocities() + self.inputs.len
     }
     /// Disturbance dimension.
     pub fn nw(&self) -> usize {

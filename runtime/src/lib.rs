@@ -22,7 +22,7 @@ pub mod scenario;
 pub mod sqp;
 pub mod tube;
 
-pub use model::{Model, Parameters};
+pub use model::{Model, Parameters, state_parts};
 pub use vitrum_macros::{include_model, model};
 pub use vitrum_scalar::{Dual, Interval, Scalar};
 

@@ -33,7 +33,8 @@ pub trait Parameters: Clone + Default + core::fmt::Debug {
 }
 
 /// A compiled model: `ṡ = f(s, w) + G v` with state `s = (θ, θ̇, u)`,
-/// disturbance w, control `v = u̇` and `G = [0; 0; I]`.
+/// disturbance w, control `v = u̇` and `G = [0; 0; I]` — or, for explicit
+/// dynamics ([`Model::MECHANICAL`] false), `s = (x, u)` and `G = [0; I]`.
 ///
 /// Every function writes into a caller-provided slice (no allocation) and
 /// panics if a slice has the wrong length (a programming error). Matrices are
@@ -45,12 +46,19 @@ pub trait Model: Sync {
     type Params: Parameters;
     /// The model's name in the spec.
     const NAME: &'static str;
-    /// Number of coordinates n (θ ∈ Rⁿ).
+    /// Number of inputs u and controls v = u̇: the coordinates n (θ ∈ Rⁿ)
+    /// of a mechanism.
     const NQ: usize;
-    /// State dimension `3n` (θ, θ̇, u).
+    /// State dimension: `3n` (θ, θ̇, u), or `NX + NQ` (x, u).
     const NS: usize;
     /// Disturbance dimension.
     const NW: usize;
+    /// Whether the dynamics are derived from bodies: `s = (θ, θ̇, u)` with a
+    /// mass matrix, bias, energies and points. `false` for explicit
+    /// dynamics (`ẋ = f(x, u, w)` written in the spec): `s = (x, u)`, where
+    /// an OCP's and a scenario's `theta` is x and `theta_dot` is empty, and
+    /// Γ, h and the energies are zero ([`state_parts`]).
+    const MECHANICAL: bool;
     /// Rows of f with a nonzero Hessian (the acceleration rows).
     const HESSIAN_ROWS: &'static [usize];
     /// Names of the smooth constraint pieces, in output order.
@@ -98,6 +106,15 @@ pub trait Model: Sync {
     fn loads<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// Per payload, the integrands of `[F, M]` at body point r (6).
     fn load_integrands<S: Scalar>(&self, s: &[S], w: &[S], r: &[S], out: &mut [S]);
+}
+
+/// Where the parts (θ, θ̇, u) of `M`'s state lie in s: NQ entries each for
+/// a mechanism; for explicit dynamics x (the first `NS − NQ`), no
+/// velocities, u.
+pub fn state_parts<M: Model>() -> [core::ops::Range<usize>; 3] {
+    let velocities = if M::MECHANICAL { M::NQ } else { 0 };
+    let u = M::NS - M::NQ;
+    [0..u - velocities, u - velocities..u, u..M::NS]
 }
 
 /// `x` as a fixed-size array (generated code uses this to check lengths once).

@@ -24,8 +24,12 @@ pub enum Item {
     Coordinates(ArrayDecl),
     /// `inputs torque[3];` — generalised forces u acting on the coordinates.
     Inputs(ArrayDecl),
-    /// `disturbance w[3] on velocity;` — additive disturbance w and its target.
-    Disturbance(ArrayDecl, Ident),
+    /// `states x[2];` — the state x of explicit dynamics (instead of
+    /// coordinates and bodies), each entry given by a `der` item.
+    States(ArrayDecl),
+    /// `disturbance w[3] on velocity;` — additive disturbance w and its
+    /// target; without `on` in explicit dynamics, whose equations use w.
+    Disturbance(ArrayDecl, Option<Ident>),
     /// `parameter g = 9.81, m1 = 1.39;` — named constants with defaults.
     Parameter(Vec<Binding>),
     /// `gravity = -g * ez;` — the gravitational acceleration (world frame).
@@ -38,6 +42,8 @@ pub enum Item {
     Payload(Block),
     /// `constraint sigma_x = lhs <= rhs;`
     Constraint(Constraint),
+    /// `der(x[0]) = x[1];` — one equation of explicit dynamics.
+    Der(Derivative),
 }
 
 /// `name[len]`.
@@ -92,4 +98,15 @@ pub struct Constraint {
     pub lhs: Expr,
     /// The bound (an expression of parameters).
     pub rhs: Expr,
+}
+
+/// `der(target) = value;`: the time derivative of a state or input entry.
+#[derive(Debug)]
+pub struct Derivative {
+    /// The keyword `der` (where errors about the whole item point).
+    pub der: Span,
+    /// The differentiated entry, as written (`x[0]`).
+    pub target: Expr,
+    /// Its derivative.
+    pub value: Expr,
 }

@@ -1,11 +1,11 @@
 //! Parsing spec tokens into the [`ast`](super::ast) with `syn`.
 
-use super::ast::{ArrayDecl, Binding, Block, Constraint, Field, Item, Spec};
+use super::ast::{ArrayDecl, Binding, Block, Constraint, Derivative, Field, Item, Spec};
 use super::diagnostic::Diagnostics;
 use proc_macro2::TokenStream;
 use std::str::FromStr;
 use syn::parse::{Parse, ParseStream};
-use syn::{BinOp, Expr, Ident, LitInt, Token, braced, bracketed};
+use syn::{BinOp, Expr, Ident, LitInt, Token, braced, bracketed, parenthesized};
 
 mod kw {
     syn::custom_keyword!(model);
@@ -18,6 +18,8 @@ mod kw {
     syn::custom_keyword!(payload);
     syn::custom_keyword!(constraint);
     syn::custom_keyword!(gravity);
+    syn::custom_keyword!(states);
+    syn::custom_keyword!(der);
 }
 
 /// Parses spec source text. Spans in the result (and in the errors) are
@@ -79,11 +81,19 @@ impl Parse for Item {
         } else if look.peek(kw::inputs) {
             input.parse::<kw::inputs>()?;
             Item::Inputs(input.parse()?)
+        } else if look.peek(kw::states) {
+            input.parse::<kw::states>()?;
+            Item::States(input.parse()?)
         } else if look.peek(kw::disturbance) {
             input.parse::<kw::disturbance>()?;
             let decl = input.parse()?;
-            input.parse::<kw::on>()?;
-            Item::Disturbance(decl, input.parse()?)
+            let target = if input.peek(kw::on) {
+                input.parse::<kw::on>()?;
+                Some(input.parse()?)
+            } else {
+                None
+            };
+            Item::Disturbance(decl, target)
         } else if look.peek(kw::parameter) {
             input.parse::<kw::parameter>()?;
             let mut params = vec![parse_parameter(input)?];
@@ -117,6 +127,8 @@ impl Parse for Item {
         } else if look.peek(kw::constraint) {
             input.parse::<kw::constraint>()?;
             Item::Constraint(parse_constraint(input)?)
+        } else if look.peek(kw::der) {
+            Item::Der(parse_derivative(input)?)
         } else {
             return Err(look.error());
         };
@@ -195,6 +207,19 @@ fn parse_constraint(input: ParseStream) -> syn::Result<Constraint> {
     }
 }
 
+fn parse_derivative(input: ParseStream) -> syn::Result<Derivative> {
+    let der = input.parse::<kw::der>()?.span;
+    let content;
+    parenthesized!(content in input);
+    let target = content.parse()?;
+    input.parse::<Token![=]>()?;
+    Ok(Derivative {
+        der,
+        target,
+        value: input.parse()?,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,6 +236,14 @@ mod tests {
         .expect("parses");
         assert_eq!(spec.name, "M");
         assert_eq!(spec.items.len(), 8);
+        let spec = parse_str(
+            "model E { states x[2]; inputs u[1]; disturbance w[1];\n\
+             der(x[0]) = x[1]; der(x[1]) = u[0] + w[0]; }",
+        )
+        .expect("parses");
+        assert!(matches!(spec.items[0], Item::States(_)));
+        assert!(matches!(spec.items[2], Item::Disturbance(_, None)));
+        assert!(matches!(spec.items[3], Item::Der(_)));
     }
 
     #[test]

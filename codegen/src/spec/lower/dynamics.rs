@@ -5,19 +5,29 @@
 use super::Lowerer;
 use crate::graph::Id;
 use crate::mechanics;
-use crate::model::{Constraint, DisturbanceTarget, Model, PayloadLoads, Piece};
+use crate::model::{Constraint, DisturbanceTarget, Dynamics, Model, PayloadLoads, Piece};
 use crate::spec::ast::{Item, Spec};
 use crate::spec::diagnostic::Diagnostics;
 use crate::symbols::Sym;
 
 impl Lowerer {
-    /// Assembles the model once every item is lowered.
-    pub(super) fn finish(mut self, spec: &Spec) -> Result<Model, Diagnostics> {
+    /// Assembles a mechanism once every item is lowered.
+    pub(super) fn mechanics(mut self, spec: &Spec) -> Result<Model, Diagnostics> {
         let whole = spec.name.span();
         let n = self.coordinates.as_ref().map_or(0, |c| c.len);
         if self.coordinates.is_none() {
-            self.diags
-                .error(whole, "the model declares no `coordinates`");
+            self.diags.error(
+                whole,
+                "the model declares no `coordinates` (dynamics derived from bodies) \
+                 or `states` (explicit dynamics)",
+            );
+        }
+        if let (Some((_, DisturbanceTarget::Equations)), Some(span)) =
+            (&self.disturbance, self.disturbance_on)
+        {
+            let msg = "say where the disturbance enters the mechanics: \
+                       `on velocity` (θ' = θ̇ + w) or `on torque` (Γθ̈ = h + u + w)";
+            self.diags.error(span, msg);
         }
         match &self.inputs {
             Some((i, span)) if i.len != n => {
@@ -148,6 +158,7 @@ impl Lowerer {
         let model = Model {
             name: spec.name.to_string(),
             graph: self.g,
+            dynamics: Dynamics::Mechanical,
             coordinates,
             inputs,
             disturbance: self.disturbance,

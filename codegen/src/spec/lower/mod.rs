@@ -1,13 +1,15 @@
 //! Lowering a parsed spec to a [`Model`], stage by stage: names and
 //! parameters (here), bodies and payloads ([`bodies`]), constraints split
 //! into smooth pieces ([`constraint`]), then the Euler–Lagrange dynamics
-//! ([`dynamics`]). Along the way: what positions, frames and gravity may
+//! ([`dynamics`]) or, for a model with `states`, the equations as written
+//! ([`explicit`]). Along the way: what positions, frames and gravity may
 //! depend on ([`dependence`]) and frames that are rotations ([`rotation`]).
 
 mod bodies;
 mod constraint;
 mod dependence;
 mod dynamics;
+mod explicit;
 mod matrix3;
 mod rotation;
 
@@ -48,10 +50,18 @@ pub(super) struct Lowerer {
     names: HashMap<String, (Entry, Span)>,
     params: Vec<Parameter>,
     coordinates: Option<ArrayName>,
+    /// Where `states` names the state, for explicit dynamics (then
+    /// `coordinates` holds the states x).
+    states: Option<Span>,
+    /// The `der` items so far: the derivative of each state or input entry
+    /// and where its equation starts.
+    equations: HashMap<Sym, (Id, Span)>,
     inputs: Option<(ArrayName, Span)>,
     disturbance: Option<(ArrayName, DisturbanceTarget)>,
     /// Where the disturbance's length is written.
     disturbance_len: Option<Span>,
+    /// Where its target (`on …`) is written, or its name when there is none.
+    disturbance_on: Option<Span>,
     gravity: Option<Vec<Id>>,
     bodies: Vec<RigidBody>,
     payloads: Vec<(
@@ -71,9 +81,12 @@ pub fn lower(spec: &Spec) -> Result<Model, Diagnostics> {
         names: HashMap::new(),
         params: Vec::new(),
         coordinates: None,
+        states: None,
+        equations: HashMap::new(),
         inputs: None,
         disturbance: None,
         disturbance_len: None,
+        disturbance_on: None,
         gravity: None,
         bodies: Vec::new(),
         payloads: Vec::new(),
@@ -82,7 +95,11 @@ pub fn lower(spec: &Spec) -> Result<Model, Diagnostics> {
     for item in &spec.items {
         l.item(item);
     }
-    l.finish(spec)
+    if l.states.is_some() {
+        l.explicit_dynamics(spec)
+    } else {
+        l.mechanics(spec)
+    }
 }
 
 impl Lowerer {
@@ -119,12 +136,20 @@ impl Lowerer {
         match item {
             Item::Coordinates(d) => {
                 if self.coordinates.is_some() {
-                    self.diags
-                        .error(d.name.span(), "coordinates are declared twice");
+                    self.declared_again(d, false);
                     return;
                 }
                 self.coordinates = Some(self.array(d, "a coordinate vector", Sym::Coord));
             }
+            Item::States(d) => {
+                if self.coordinates.is_some() {
+                    self.declared_again(d, true);
+                    return;
+                }
+                self.coordinates = Some(self.array(d, "a state vector", Sym::Coord));
+                self.states = Some(d.name.span());
+            }
+            Item::Der(d) => self.der(d),
             Item::Inputs(d) => {
                 if self.inputs.is_some() {
                     self.diags.error(d.name.span(), "inputs are declared twice");
@@ -132,13 +157,15 @@ impl Lowerer {
                 }
                 self.inputs = Some((self.array(d, "an input vector", Sym::Input), d.len_span));
             }
-            Item::Disturbance(d, target) => {
-                let target = match target.to_string().as_str() {
-                    "velocity" => DisturbanceTarget::Velocity,
-                    "torque" => DisturbanceTarget::Torque,
-                    other => {
+            Item::Disturbance(d, on) => {
+                let on_span = on.as_ref().map_or(d.name.span(), |t| t.span());
+                let target = match on.as_ref().map(|t| t.to_string()).as_deref() {
+                    None => DisturbanceTarget::Equations,
+                    Some("velocity") => DisturbanceTarget::Velocity,
+                    Some("torque") => DisturbanceTarget::Torque,
+                    Some(other) => {
                         self.diags.error(
-                            target.span(),
+                            on_span,
                             format!("unknown disturbance target `{other}` (expected `velocity` or `torque`)"),
                         );
                         return;
@@ -154,6 +181,7 @@ impl Lowerer {
                     target,
                 ));
                 self.disturbance_len = Some(d.len_span);
+                self.disturbance_on = Some(on_span);
             }
             Item::Parameter(ps) => {
                 for p in ps {
@@ -181,6 +209,20 @@ impl Lowerer {
             Item::Payload(b) => self.payload(b),
             Item::Constraint(c) => self.constraint(c),
         }
+    }
+
+    /// A second `coordinates` (`states` false) or `states` (true): the same
+    /// item twice, or both kinds of model at once.
+    fn declared_again(&mut self, d: &ArrayDecl, states: bool) {
+        let message = match (self.states.is_some(), states) {
+            (false, false) => "coordinates are declared twice",
+            (true, true) => "states are declared twice",
+            _ => {
+                "a model has either `coordinates` (dynamics derived from bodies) \
+                 or `states` (explicit dynamics), not both"
+            }
+        };
+        self.diags.error(d.name.span(), message);
     }
 
     fn array(&mut self, d: &ArrayDecl, what: &'static str, sym: fn(u32) -> Sym) -> ArrayName {
