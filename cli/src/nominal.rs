@@ -261,11 +261,19 @@ fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
     Value::Object(out)
 }
 
-/// The CSV header: t, θ, θ̇, u, v (the piece's control) and the measures.
+/// The CSV header: t, θ, θ̇, u, v (the piece's control) and the measures;
+/// explicit dynamics: t, x, u, v and the measures.
 fn csv_header<M: Model>() -> String {
     let mut columns = vec!["t".to_owned()];
-    for part in ["theta", "theta_dot", "u", "v"] {
-        columns.extend((1..=M::NQ).map(|i| format!("{part}{i}")));
+    let [theta, theta_dot, u] = vitrum::state_parts::<M>().map(|r| r.len());
+    let theta_name = if M::MECHANICAL { "theta" } else { "x" };
+    for (part, n) in [
+        (theta_name, theta),
+        ("theta_dot", theta_dot),
+        ("u", u),
+        ("v", M::NQ),
+    ] {
+        columns.extend((1..=n).map(|i| format!("{part}{i}")));
     }
     columns.extend(M::MEASURES.iter().map(|m| m.to_string()));
     columns.join(",")
@@ -300,7 +308,7 @@ pub(crate) fn figures_of<M: Model>(
     model: &M,
     solution: &NominalSolution,
 ) -> Vec<(&'static str, Figure)> {
-    let nq = M::NQ;
+    let parts = vitrum::state_parts::<M>();
     let fine = &solution.fine;
     let between = &solution.between_nodes;
     let nodes = || solution.node_t.iter().zip(&solution.node_s);
@@ -309,7 +317,7 @@ pub(crate) fn figures_of<M: Model>(
             caption: caption.to_owned(),
             x_label: "t (s)".into(),
             y_label: y_label.to_owned(),
-            series: (0..nq)
+            series: (0..bounds.len())
                 .map(|i| Series {
                     name: format!("{symbol}{}", i + 1),
                     points: fine
@@ -325,8 +333,25 @@ pub(crate) fn figures_of<M: Model>(
             marker_label: Some("shooting nodes".into()),
             bundles: Vec::new(),
         };
-    let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0, &between.theta);
-    let torque = state("Joint torques u(t)", "u (N·m)", "u", 2 * nq, &between.u);
+    let (theta, torque) = if M::MECHANICAL {
+        let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0, &between.theta);
+        (
+            theta,
+            state(
+                "Joint torques u(t)",
+                "u (N·m)",
+                "u",
+                parts[2].start,
+                &between.u,
+            ),
+        )
+    } else {
+        let x = state("States x(t)", "x", "x", 0, &between.theta);
+        (
+            x,
+            state("Inputs u(t)", "u", "u", parts[2].start, &between.u),
+        )
+    };
 
     // Strains in kPa when the bounds are of that size (σ in Pa).
     let large = solution.bounds.iter().any(|b| b.abs() >= 1e3);
@@ -455,8 +480,12 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
         .zip(&between.measures)
         .map(|(name, e)| format!("max {} = {}", pretty(name), short(e.max)))
         .collect();
-    let tau = tau::<M>(solution).map_or_else(|| "-".to_owned(), short);
-    println!("{}; τ = {tau}", maxima.join(", "));
+    if M::MECHANICAL {
+        let tau = tau::<M>(solution).map_or_else(|| "-".to_owned(), short);
+        println!("{}; τ = {tau}", maxima.join(", "));
+    } else if !maxima.is_empty() {
+        println!("{}", maxima.join(", "));
+    }
     println!("violation between nodes: {}", violations::<M>(solution));
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("wrote {}", files.join(", "));
@@ -464,7 +493,7 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
 
 /// The largest between-node violation of each kind of path constraint, with
 /// the coordinate that reaches it: `θ 0.1608 rad (θ3), u 0 N·m, σx 8944, σy 0`
-/// (θ̇ only where bounded).
+/// (θ̇ only where bounded); explicit dynamics: `x 0, u 0` (no units).
 fn violations<M: Model>(solution: &NominalSolution) -> String {
     let between = &solution.between_nodes;
     let worst = |symbol: &str, unit: &str, es: &[Excursion]| {
@@ -479,7 +508,11 @@ fn violations<M: Model>(solution: &NominalSolution) -> String {
         };
         format!("{symbol} {}{unit}{at}", short(v))
     };
-    let mut parts = vec![worst("θ", " rad", &between.theta)];
+    let ((theta, theta_unit), u_unit) = match M::MECHANICAL {
+        true => (("θ", " rad"), " N·m"),
+        false => (("x", ""), ""),
+    };
+    let mut parts = vec![worst(theta, theta_unit, &between.theta)];
     if between
         .theta_dot
         .iter()
@@ -487,7 +520,7 @@ fn violations<M: Model>(solution: &NominalSolution) -> String {
     {
         parts.push(worst("θ̇", " rad/s", &between.theta_dot));
     }
-    parts.push(worst("u", " N·m", &between.u));
+    parts.push(worst("u", u_unit, &between.u));
     for (name, e) in M::MEASURES.iter().zip(&between.measures) {
         parts.push(format!("{} {}", pretty(name), short(e.violation())));
     }

@@ -271,7 +271,7 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
 
     /// Records the violations at state `s` with control `v` (none at s₀).
     fn check(&self, run: &mut Run, t: f64, s: &[f64], v: Option<&[f64]>) {
-        let (m, nq) = (self.model, M::NQ);
+        let (m, nq, parts) = (self.model, M::NQ, crate::model::state_parts::<M>());
         let w0 = vec![0.0; M::NW];
         let mut c = vec![0.0; self.piece_scale.len()];
         m.constraints(s, &w0, &mut c);
@@ -293,9 +293,9 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
             pieces: (c.iter().zip(&self.piece_scale))
                 .map(|(c, k)| c * k)
                 .fold(f64::NEG_INFINITY, f64::max),
-            theta: over(0..nq, s, b),
-            theta_dot: over(nq..2 * nq, s, b),
-            torque: over(2 * nq..3 * nq, s, b),
+            theta: over(parts[0].clone(), s, b),
+            theta_dot: over(parts[1].clone(), s, b),
+            torque: over(parts[2].clone(), s, b),
             input: v.map_or(f64::NEG_INFINITY, |v| over(0..nq, v, &self.spec.v)),
         };
         run.violations = run.violations.max(here);

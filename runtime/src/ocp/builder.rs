@@ -4,6 +4,7 @@
 use super::check::{Problem, Report, SpecError};
 use super::problem::{Bound, OcpSpec, PathConstraints};
 use crate::Model;
+use crate::model::state_parts;
 
 /// The parts of an [`OcpSpec`] given so far ([`OcpSpec::builder`]); its
 /// [`build`](OcpBuilder::build) checks them against a model.
@@ -144,7 +145,7 @@ impl OcpBuilder {
             initial,
             target,
             theta,
-            theta_dot: self.theta_dot.unwrap_or_else(|| vec![free; M::NQ]),
+            theta_dot: (self.theta_dot).unwrap_or_else(|| vec![free; state_parts::<M>()[1].len()]),
             u,
             v,
             time: self.time,

@@ -227,8 +227,8 @@ pub(crate) fn within(
     }
 }
 
-/// The fixed entries of the boundary state `name`, s = (θ, θ̇, u) of
-/// `3 nq` entries, within the bounds of their parts (named
+/// The fixed entries of the boundary state `name`, s = (θ, θ̇, u) with
+/// parts as long as their bounds, within the bounds of their parts (named
 /// `{prefix}theta[i]`, …); `origin(part)` says where a part's values came
 /// from when they were not given.
 pub(crate) fn state_within(
@@ -239,10 +239,12 @@ pub(crate) fn state_within(
     prefix: &str,
     origin: impl Fn(usize) -> Option<&'static str>,
 ) {
-    let nq = s.len() / 3;
+    let mut first = 0;
     for (block, (part, bounds)) in STATE_PARTS.into_iter().zip(bounds).enumerate() {
-        for (i, &bound) in bounds.iter().enumerate() {
-            if let Some(x) = s[block * nq + i] {
+        let entries = &s[first..first + bounds.len()];
+        first += bounds.len();
+        for (i, (&bound, &x)) in bounds.iter().zip(entries).enumerate() {
+            if let Some(x) = x {
                 let field = format!("{name}.{part}[{i}]");
                 within(
                     r,

@@ -26,7 +26,9 @@ pub enum PathConstraints {
 /// A closed interval `[lo, hi]`.
 pub type Bound = (f64, f64);
 
-/// A fully resolved nominal OCP for a model with `NQ` coordinates.
+/// A fully resolved nominal OCP for a model with `NQ` coordinates — or,
+/// for explicit dynamics, with states x and `NQ` inputs: then `theta`
+/// bounds x and `theta_dot` is empty ([`state_parts`](crate::state_parts)).
 ///
 /// Built and checked by [`OcpSpec::builder`] (or from a scenario file by
 /// [`Scenario::resolve`](crate::scenario::Scenario::resolve));

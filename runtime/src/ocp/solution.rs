@@ -101,16 +101,16 @@ impl BetweenNodes {
     /// The path constraints of `spec` on `traj`; `bounds` are the model's
     /// constraint bounds (`M::MEASURES` order).
     pub fn of(traj: &Trajectory, spec: &OcpSpec, bounds: &[f64]) -> Self {
-        let nq = spec.theta.len();
         let state = |offset: usize, bounds: &[Bound]| -> Vec<Excursion> {
-            (0..nq)
-                .map(|i| Excursion::of(traj.s.iter().map(|s| s[offset + i]), bounds[i]))
+            (bounds.iter().enumerate())
+                .map(|(i, &b)| Excursion::of(traj.s.iter().map(|s| s[offset + i]), b))
                 .collect()
         };
+        let (nx, nv) = (spec.theta.len(), spec.theta_dot.len());
         BetweenNodes {
             theta: state(0, &spec.theta),
-            theta_dot: state(nq, &spec.theta_dot),
-            u: state(2 * nq, &spec.u),
+            theta_dot: state(nx, &spec.theta_dot),
+            u: state(nx + nv, &spec.u),
             measures: (bounds.iter().enumerate())
                 .map(|(c, &b)| {
                     let values = traj.measures.iter().map(|m| m[c]);

@@ -242,6 +242,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         }
         let sp = &self.spec;
         let (nq, n) = (M::NQ, sp.pieces as f64);
+        let [_, velocities, u] = crate::model::state_parts::<M>();
         let ends: Vec<(f64, f64)> = sp
             .initial
             .iter()
@@ -253,12 +254,12 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             for (i, (s0, s1)) in ends.iter().enumerate() {
                 x[Self::s(k) + i] = (1.0 - a) * s0 + a * s1;
             }
-            for i in nq..2 * nq {
+            for i in velocities.clone() {
                 x[Self::s(k) + i] = 0.0;
             }
             if k < sp.pieces {
                 for i in 0..nq {
-                    let (u0, u1) = ends[2 * nq + i];
+                    let (u0, u1) = ends[u.start + i];
                     x[Self::v(k) + i] = (u1 - u0) / sp.initial_time;
                 }
             }

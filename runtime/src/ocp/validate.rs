@@ -4,11 +4,12 @@
 use super::check::{self, PER_COORDINATE, SpecError};
 use super::problem::{OcpSpec, PathConstraints};
 use crate::Model;
+use crate::model::state_parts;
 
 impl OcpSpec {
     /// Every problem of the spec for `model`, in field order: each state
-    /// of `NS` finite entries (or free), every bound non-empty with `NQ`
-    /// of each kind, `0 < time.0 ≤ time.1 < ∞`, at least one piece and one
+    /// of `NS` finite entries (or free), every bound non-empty with as
+    /// many as its part of the state has ([`state_parts`]) and `NQ` of v, `0 < time.0 ≤ time.1 < ∞`, at least one piece and one
     /// step, `initial_time` within `time`, backoffs of the transcription's
     /// sizes; then the fixed entries of both boundary states within their
     /// bounds and, where path constraints are imposed, a boundary state
@@ -16,26 +17,27 @@ impl OcpSpec {
     /// when the spec can be solved.
     pub fn problems<M: Model>(&self, model: &M) -> Vec<SpecError> {
         let mut found = Vec::new();
-        let nq = M::NQ;
+        let parts = state_parts::<M>();
         let states = [("initial", &self.initial), ("target", &self.target)];
         for (name, s) in states {
             let what = "entries (one per state component)";
             if check::length(&mut found, name, s.len(), M::NS, what) {
-                for (block, part) in check::STATE_PARTS.iter().enumerate() {
-                    let part_entries = &s[block * nq..(block + 1) * nq];
+                for (part, range) in check::STATE_PARTS.iter().zip(&parts) {
+                    let part_entries = &s[range.clone()];
                     let field = format!("{name}.{part}");
-                    check::entries(&mut found, &field, part_entries, nq, PER_COORDINATE);
+                    let n = range.len();
+                    check::entries(&mut found, &field, part_entries, n, PER_COORDINATE);
                 }
             }
         }
         let kinds = [
-            ("theta", &self.theta),
-            ("theta_dot", &self.theta_dot),
-            ("u", &self.u),
-            ("v", &self.v),
+            ("theta", &self.theta, parts[0].len()),
+            ("theta_dot", &self.theta_dot, parts[1].len()),
+            ("u", &self.u, M::NQ),
+            ("v", &self.v, M::NQ),
         ];
-        for (field, bounds) in kinds {
-            check::bounds(&mut found, field, bounds, nq);
+        for (field, bounds, n) in kinds {
+            check::bounds(&mut found, field, bounds, n);
         }
         check::time_bounds(&mut found, "time", self.time);
         check::at_least_one(&mut found, "pieces", self.pieces, "piece");
@@ -57,7 +59,7 @@ impl OcpSpec {
             let sizes = [
                 ("backoffs.pieces", &b.pieces, samples, M::CONSTRAINTS.len()),
                 ("backoffs.states", &b.states, samples, M::NS),
-                ("backoffs.inputs", &b.inputs, pieces, nq),
+                ("backoffs.inputs", &b.inputs, pieces, M::NQ),
             ];
             for (field, rows, (n, rows_are), width) in sizes {
                 check::rows(&mut found, field, rows, (n, width), (rows_are, "entries"));

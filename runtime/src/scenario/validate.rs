@@ -4,7 +4,7 @@
 use super::diagnostic::{Diagnostic, ScenarioError};
 use super::key_path::span_of;
 use super::{BoundaryState, Origin, Scenario, Torque};
-use crate::model::{Model, Parameters};
+use crate::model::{Model, Parameters, state_parts};
 use crate::ocp::check::{self, PER_COORDINATE, Problem, Report, STATE_PARTS};
 use crate::ocp::{OcpSpec, holding_torques};
 use toml::de::DeTable;
@@ -49,7 +49,8 @@ impl Scenario {
     fn resolve_unrestored<M: Model>(&self, model: &mut M) -> Result<OcpSpec, ScenarioError> {
         let mut errors = Errors::new(self.origin.as_ref());
         let nq = M::NQ;
-        assert_eq!(M::NS, 3 * nq, "a model's state is (θ, θ̇, u)");
+        let parts = state_parts::<M>();
+        let (n_theta, n_theta_dot) = (parts[0].len(), parts[1].len());
 
         for (name, &value) in &self.parameters {
             let field = format!("parameters.{name}");
@@ -68,22 +69,31 @@ impl Scenario {
         }
 
         for (name, state) in [("initial", &self.initial), ("target", &self.target)] {
-            let entries = |errors: &mut Errors, part: &str, x: &[Option<f64>]| {
-                check::entries(errors, &format!("{name}.{part}"), x, nq, PER_COORDINATE)
+            let entries = |errors: &mut Errors, part: &str, x: &[Option<f64>], n: usize| {
+                check::entries(errors, &format!("{name}.{part}"), x, n, PER_COORDINATE)
             };
-            entries(&mut errors, "theta", &state.theta);
+            entries(&mut errors, "theta", &state.theta, n_theta);
             if let Some(theta_dot) = &state.theta_dot {
-                entries(&mut errors, "theta_dot", theta_dot);
+                entries(&mut errors, "theta_dot", theta_dot, n_theta_dot);
             }
-            if let Torque::Values(u) = &state.u {
-                entries(&mut errors, "u", u);
+            match &state.u {
+                Torque::Values(u) => entries(&mut errors, "u", u, nq),
+                Torque::GravityHolding if !M::MECHANICAL => errors.at_value(
+                    format!("{name}.u"),
+                    format!(
+                        "\"gravity-holding\" needs a mechanism, but {} has explicit \
+                         dynamics: give u as a list",
+                        M::NAME
+                    ),
+                ),
+                Torque::GravityHolding => {}
             }
         }
 
         let b = &self.bounds;
-        check::bounds(&mut errors, "bounds.theta", &b.theta, nq);
+        check::bounds(&mut errors, "bounds.theta", &b.theta, n_theta);
         if let Some(theta_dot) = &b.theta_dot {
-            check::bounds(&mut errors, "bounds.theta_dot", theta_dot, nq);
+            check::bounds(&mut errors, "bounds.theta_dot", theta_dot, n_theta_dot);
         }
         check::bounds(&mut errors, "bounds.u", &b.u, nq);
         check::bounds(&mut errors, "bounds.v", &b.v, nq);
@@ -115,7 +125,7 @@ impl Scenario {
         let theta_dot = b
             .theta_dot
             .clone()
-            .unwrap_or_else(|| vec![(f64::NEG_INFINITY, f64::INFINITY); nq]);
+            .unwrap_or_else(|| vec![(f64::NEG_INFINITY, f64::INFINITY); n_theta_dot]);
         let initial = errors.boundary_state(model, "initial", &self.initial);
         let target = errors.boundary_state(model, "target", &self.target);
         errors.finish()?;
@@ -190,18 +200,19 @@ impl<'a> Errors<'a> {
     }
 
     /// `s = (θ, θ̇, u)` of a boundary state whose lengths have been checked
-    /// (`None`: free); a gravity-holding u needs every θ fixed.
+    /// (`None`: free); a gravity-holding u needs every θ fixed (and a
+    /// mechanism, checked before).
     fn boundary_state<M: Model>(
         &mut self,
         model: &M,
         name: &str,
         state: &BoundaryState,
     ) -> Vec<Option<f64>> {
-        let nq = M::NQ;
+        let [theta, velocities, u] = state_parts::<M>();
         let mut s = vec![Some(0.0); M::NS];
-        s[..nq].copy_from_slice(&state.theta);
+        s[theta].copy_from_slice(&state.theta);
         if let Some(theta_dot) = &state.theta_dot {
-            s[nq..2 * nq].copy_from_slice(theta_dot);
+            s[velocities].copy_from_slice(theta_dot);
         }
         match &state.u {
             Torque::GravityHolding => match state.theta.iter().position(Option::is_none) {
@@ -213,12 +224,12 @@ impl<'a> Errors<'a> {
                 ),
                 None => {
                     let theta: Vec<f64> = state.theta.iter().flatten().copied().collect();
-                    for (u, h) in s[2 * nq..].iter_mut().zip(holding_torques(model, &theta)) {
-                        *u = Some(h);
+                    for (entry, h) in s[u].iter_mut().zip(holding_torques(model, &theta)) {
+                        *entry = Some(h);
                     }
                 }
             },
-            Torque::Values(u) => s[2 * nq..].copy_from_slice(u),
+            Torque::Values(values) => s[u].copy_from_slice(values),
         }
         s
     }
