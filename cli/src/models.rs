@@ -1,6 +1,7 @@
 //! `vitrum models`: the built-in models, one line each — the name the
 //! scenarios and `vitrum eval` use, the spec's model, and its sizes: states
-//! s = (θ, θ̇, u), inputs v = u̇, disturbances w, smooth constraint pieces.
+//! s = (θ, θ̇, u) (explicit dynamics: s = (x, u)), inputs v = u̇,
+//! disturbances w, smooth constraint pieces.
 
 use vitrum::Model;
 use vitrum_models::WithModel;
@@ -33,13 +34,13 @@ impl WithModel for Describe {
 /// Runs `vitrum models`.
 pub fn run() -> Result<(), String> {
     println!(
-        "{:<14}  {:<14}  {:>6}  {:>6}  {:>12}  constraint pieces",
+        "{:<17}  {:<16}  {:>6}  {:>6}  {:>12}  constraint pieces",
         "name", "spec", "states", "inputs", "disturbances"
     );
     for name in vitrum_models::NAMES {
         let m = vitrum_models::with_model(name, Describe).map_err(|e| e.to_string())?;
         println!(
-            "{name:<14}  {:<14}  {:>6}  {:>6}  {:>12}  {}: {}",
+            "{name:<17}  {:<16}  {:>6}  {:>6}  {:>12}  {}: {}",
             m.spec,
             m.states,
             m.inputs,

@@ -128,7 +128,7 @@ fn models_lists_every_built_in_model_with_its_sizes() {
     let (ok, stdout, stderr) = vitrum(&["models"]);
     assert!(ok, "{stderr}");
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 2, "{stdout}");
+    assert_eq!(lines.len(), 4, "{stdout}");
     assert!(lines[0].starts_with("name"), "{stdout}");
     let fields: Vec<&str> = lines[1].split_whitespace().collect();
     assert_eq!(
@@ -147,6 +147,20 @@ fn models_lists_every_built_in_model_with_its_sizes() {
     assert!(lines[1].ends_with("sigma_y[--]"), "{stdout}");
     // Every listed name is one `eval` knows.
     eval(&["eval", fields[0], "--state", START]);
+    // The explicit-dynamics benchmarks: s = (x, u), no constraints.
+    for (line, sizes) in [
+        (
+            lines[2],
+            ["double-integrator", "DoubleIntegrator", "2", "1", "1", "0:"],
+        ),
+        (
+            lines[3],
+            ["brachistochrone", "Brachistochrone", "4", "1", "0", "0:"],
+        ),
+    ] {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(fields, sizes, "{stdout}");
+    }
 }
 
 #[test]
@@ -353,6 +367,58 @@ fn check_between_nodes(v: &Value) {
     assert_eq!(v["max_violation_between_nodes"].as_f64(), Some(largest));
 }
 
+/// `T` of `vitrum nominal --scenario <scenario>` (from its `nominal.json`),
+/// after checking that it solved.
+fn nominal_time(scenario: &str) -> f64 {
+    let dir = temp_dir(scenario.trim_end_matches(".toml"));
+    let path = format!("models/{scenario}");
+    let (ok, stdout, stderr) = vitrum(&[
+        "nominal",
+        "--scenario",
+        &path,
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "vitrum nominal --scenario {path} failed: {stderr}");
+    assert!(stdout.contains("status: solved"), "{stdout}");
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap()).unwrap();
+    json["T"].as_f64().expect("T")
+}
+
+/// The minimum-time double integrator (`models/double_integrator.toml`,
+/// explicit dynamics): ẍ = a, |a| ≤ 1, from rest at 0 to rest at 1. By
+/// Pontryagin's maximum principle the optimum is bang-bang, a = +1 on
+/// [0, T/2] and −1 after, and from rest at distance d it takes T* = 2√d
+/// (Pontryagin, Boltyanskii, Gamkrelidze, Mishchenko, *The Mathematical
+/// Theory of Optimal Processes*, 1962, the time-optimal control of ẍ = u):
+/// T* = 2, exactly. With N = 10 pieces the switch is a node and RK4 is exact
+/// for these dynamics, so `vitrum nominal` must find T* to the solver's
+/// tolerance.
+#[test]
+fn nominal_solves_the_minimum_time_double_integrator_to_its_optimum() {
+    let t = nominal_time("double_integrator.toml");
+    assert!((t - 2.0).abs() < 1e-9, "T = {t}, T* = 2");
+}
+
+/// Bernoulli's brachistochrone (`models/brachistochrone.toml`, explicit
+/// dynamics with the path angle a rate-controlled input): from rest at the
+/// origin to (πR, 2R), R = 1 m, under g = 9.81 m/s², the curve of fastest
+/// descent is the half arch of the cycloid through both points, descended
+/// in T* = π √(R/g) = 1.00303334… s (Johann Bernoulli, *Acta Eruditorum*,
+/// 1696–97; the closed form of the cycloid's half period). The optimal angle
+/// grows at a constant rate, which a rate-controlled input represents
+/// exactly, so only RK4's error (N = 10 pieces of 20 steps) is left.
+#[test]
+fn nominal_solves_the_brachistochrone_to_the_cycloid() {
+    let t = nominal_time("brachistochrone.toml");
+    let published = std::f64::consts::PI / 9.81_f64.sqrt();
+    assert!(
+        (t - published).abs() < 1e-9,
+        "T = {t}, T* = π √(R/g) = {published}"
+    );
+}
+
 /// The default run (the README's first command) imposes every path
 /// constraint after every RK4 step, and its report shows them holding between
 /// the nodes up to what the RK4 grid misses between steps (the tolerances
@@ -516,7 +582,7 @@ fn nominal_reports_bad_scenarios_with_their_place() {
     );
     assert!(
         stderr.contains(
-            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass)"
+            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, double-integrator, brachistochrone)"
         ),
         "{stderr}"
     );

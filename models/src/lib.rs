@@ -2,6 +2,9 @@
 //!
 //! - [`YoubotGlass`]: the KUKA youBot (3 joints) carrying a glass plate
 //!   (`youbot_glass.vitrum`, docs/model.md).
+//! - [`DoubleIntegrator`] and [`Brachistochrone`]: explicit dynamics, two
+//!   minimum-time benchmarks with known optima (`double_integrator.vitrum`,
+//!   `brachistochrone.vitrum`, docs/spec-language.md).
 //!
 //! [`with_model`] selects one by name ([`NAMES`]).
 
@@ -10,6 +13,8 @@ mod registry;
 pub use registry::{NAMES, UnknownModel, WithModel, with_model};
 
 vitrum::include_model!("youbot_glass.vitrum");
+vitrum::include_model!("double_integrator.vitrum");
+vitrum::include_model!("brachistochrone.vitrum");
 
 /// The case-study scenario (`youbot_glass.toml`): the nominal time-optimal
 /// transfer of docs/problems.md with τ = 45 kPa.
@@ -19,3 +24,11 @@ pub const YOUBOT_GLASS_SCENARIO: &str = include_str!("../youbot_glass.toml");
 /// (`youbot_glass_table.toml`), under which the strain constraint is
 /// inactive (docs/reproduction.md).
 pub const YOUBOT_GLASS_TABLE_SCENARIO: &str = include_str!("../youbot_glass_table.toml");
+
+/// The minimum-time double integrator (`double_integrator.toml`): rest to
+/// rest over 1 with |ẍ| ≤ 1, T* = 2.
+pub const DOUBLE_INTEGRATOR_SCENARIO: &str = include_str!("../double_integrator.toml");
+
+/// The brachistochrone from rest to (πR, 2R) (`brachistochrone.toml`),
+/// T* = π √(R/g).
+pub const BRACHISTOCHRONE_SCENARIO: &str = include_str!("../brachistochrone.toml");

@@ -54,4 +54,6 @@ macro_rules! built_in {
 
 built_in! {
     "youbot-glass" => crate::YoubotGlass,
+    "double-integrator" => crate::DoubleIntegrator,
+    "brachistochrone" => crate::Brachistochrone,
 }

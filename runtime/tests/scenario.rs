@@ -402,3 +402,52 @@ fn nan_time_bounds_are_an_error_not_a_panic() {
     assert_eq!(d[0].field, "bounds.theta[2]");
     assert_eq!(d[0].message, "a bound must not be NaN: [NaN, 2.88]");
 }
+
+/// A scenario of explicit dynamics (`s = (x, u)`): `theta` holds the states
+/// x, `theta_dot` is empty, `u` the input states; its lengths are checked
+/// against those parts, and a gravity-holding u, which needs a mechanism,
+/// is refused where it is written.
+#[test]
+fn explicit_dynamics_scenarios_give_x_and_u() {
+    use vitrum_models::{DOUBLE_INTEGRATOR_SCENARIO, DoubleIntegrator};
+    let file = "double_integrator.toml";
+    let resolve = |text: &str| {
+        let scenario = Scenario::from_toml_str(text, file).expect("parses");
+        scenario.resolve(&mut DoubleIntegrator::default())
+    };
+    let ocp = resolve(DOUBLE_INTEGRATOR_SCENARIO).expect("resolves");
+    assert_eq!(ocp.initial, [Some(0.0), Some(0.0)]);
+    assert_eq!(ocp.target, [Some(1.0), Some(0.0)]);
+    assert!(ocp.theta_dot.is_empty());
+    assert_eq!(ocp.state_bounds(), [(-10.0, 10.0), (-10.0, 10.0)]);
+    assert_eq!(
+        vitrum::state_parts::<DoubleIntegrator>(),
+        [0..1, 1..1, 1..2]
+    );
+
+    let text = DOUBLE_INTEGRATOR_SCENARIO.replace(
+        "theta = [1.0]\nu = [0.0]",
+        "theta = [1.0, 0.0]\nu = \"gravity-holding\"",
+    );
+    let Err(ScenarioError::Invalid(found)) = resolve(&text) else {
+        panic!("accepted a gravity-holding u and two x");
+    };
+    let found: Vec<_> = found
+        .iter()
+        .map(|d| (d.field.as_str(), d.message.as_str()))
+        .collect();
+    assert_eq!(
+        found,
+        [
+            (
+                "target.theta",
+                "needs 1 entries (one per coordinate), got 2"
+            ),
+            (
+                "target.u",
+                "\"gravity-holding\" needs a mechanism, but DoubleIntegrator has explicit \
+                 dynamics: give u as a list"
+            ),
+        ]
+    );
+}
