@@ -10,7 +10,7 @@
 
 mod registry;
 
-pub use registry::{NAMES, UnknownModel, WithModel, with_model};
+pub use registry::{NAMES, SPEC_FILES, UnknownModel, WithModel, with_model};
 
 vitrum::include_model!("youbot_glass.vitrum");
 vitrum::include_model!("double_integrator.vitrum");

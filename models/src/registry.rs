@@ -35,12 +35,16 @@ pub trait WithModel {
 #[error("unknown model `{name}` (built-in models: {known})", name = .0, known = NAMES.join(", "))]
 pub struct UnknownModel(pub String);
 
-/// Lists the built-in models, `"name" => Type`, once: [`NAMES`] and
-/// [`with_model`] are made from the list.
+/// Lists the built-in models, `"name" => Type from "spec file"`, once:
+/// [`NAMES`], [`SPEC_FILES`] and [`with_model`] are made from the list.
 macro_rules! built_in {
-    ($($name:literal => $model:ty),+ $(,)?) => {
+    ($($name:literal => $model:ty, $file:literal),+ $(,)?) => {
         /// The names of the built-in models, as scenarios and the CLI write them.
         pub const NAMES: &[&str] = &[$($name),+];
+
+        /// Each built-in model's spec file (in [`NAMES`] order), relative to
+        /// this crate's directory: what the tape interpreter reads.
+        pub const SPEC_FILES: &[&str] = &[$($file),+];
 
         /// `visitor.run(model)` with the built-in model called `name`.
         pub fn with_model<V: WithModel>(name: &str, visitor: V) -> Result<V::Output, UnknownModel> {
@@ -53,7 +57,7 @@ macro_rules! built_in {
 }
 
 built_in! {
-    "youbot-glass" => crate::YoubotGlass,
-    "double-integrator" => crate::DoubleIntegrator,
-    "brachistochrone" => crate::Brachistochrone,
+    "youbot-glass" => crate::YoubotGlass, "youbot_glass.vitrum",
+    "double-integrator" => crate::DoubleIntegrator, "double_integrator.vitrum",
+    "brachistochrone" => crate::Brachistochrone, "brachistochrone.vitrum",
 }
