@@ -404,13 +404,14 @@ fn tube_csv<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> String {
 }
 
 /// Fig. 4 (each strain at the tube's centre with its band `± backoff`
-/// against τ) and the joint angles with their tube band.
+/// against τ; none without constraints) and the joint angles (explicit
+/// dynamics: the states x) with their tube band.
 pub(crate) fn figures_of<M: Model>(
     model: &M,
     tube: &Tube,
     b: &Backoffs,
 ) -> Vec<(&'static str, Figure)> {
-    let (n, nq) = (M::NS, M::NQ);
+    let n = M::NS;
     let backoff = measure_backoffs::<M>(b);
     let measures: Vec<(Vec<f64>, Vec<f64>)> =
         tube.q.iter().map(|q| measures_at(model, q)).collect();
@@ -434,7 +435,12 @@ pub(crate) fn figures_of<M: Model>(
             1e-3 * backoff[j][k]
         }));
     }
-    let tau = 1e-3 * measures[0].1[0];
+    let tau = 1e-3
+        * measures
+            .first()
+            .and_then(|m| m.1.first())
+            .copied()
+            .unwrap_or(0.0);
     let sigma = Figure {
         caption: "Strains at the tube's centre with their uncertainty band, against τ".into(),
         x_label: "t (s)".into(),
@@ -449,21 +455,28 @@ pub(crate) fn figures_of<M: Model>(
         bundles: Vec::new(),
     };
     let mut angles = Vec::new();
-    for i in 0..nq {
-        angles.extend(band(format!("θ{}", i + 1), &|j| tube.q[j][i], &|j| {
-            tube.shape[j][i * n + i].max(0.0).sqrt()
-        }));
+    let (symbol, caption, y_label) = match M::MECHANICAL {
+        true => ("θ", "Joint angles", "θ (rad)"),
+        false => ("x", "States", "x"),
+    };
+    for i in vitrum::state_parts::<M>()[0].clone() {
+        angles.extend(band(
+            format!("{symbol}{}", i + 1),
+            &|j| tube.q[j][i],
+            &|j| tube.shape[j][i * n + i].max(0.0).sqrt(),
+        ));
     }
     let theta = Figure {
-        caption: "Joint angles at the tube's centre with the tube's semi-axes".into(),
+        caption: format!("{caption} at the tube's centre with the tube's semi-axes"),
         x_label: "t (s)".into(),
-        y_label: "θ (rad)".into(),
+        y_label: y_label.into(),
         series: angles,
         levels: Vec::new(),
         marker_label: None,
         bundles: Vec::new(),
     };
-    vec![("robust_sigma", sigma), ("robust_theta", theta)]
+    let sigma = (!M::MEASURES.is_empty()).then_some(("robust_sigma", sigma));
+    sigma.into_iter().chain([("robust_theta", theta)]).collect()
 }
 
 /// `runs` runs of the tube's law on the plant, cycling through every kind

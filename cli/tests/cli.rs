@@ -401,6 +401,32 @@ fn nominal_solves_the_minimum_time_double_integrator_to_its_optimum() {
     assert!((t - 2.0).abs() < 1e-9, "T = {t}, T* = 2");
 }
 
+/// The robust tube runs on explicit dynamics unchanged: the double
+/// integrator's `[robust]` table (a velocity error |w| ≤ 0.05) costs time
+/// over T* = 2, and its law keeps 200 Monte Carlo runs in the tube.
+#[test]
+fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
+    let dir = temp_dir("robust-double-integrator");
+    let args = [
+        "robust",
+        "--scenario",
+        "models/double_integrator.toml",
+        "--monte-carlo",
+        "200",
+    ];
+    let (ok, stdout, stderr) = vitrum(&[&args[..], &["--out", dir.to_str().unwrap()]].concat());
+    assert!(ok, "vitrum robust failed: {stderr}");
+    assert!(stdout.contains("status: solved"), "{stdout}");
+    assert!(
+        stdout.contains("200 runs, 0 left the tube, 0 violated a constraint"),
+        "{stdout}"
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("robust.json")).unwrap()).unwrap();
+    let t = json["T"].as_f64().expect("T");
+    assert!(t > 2.0 && t < 2.2, "robust T = {t}");
+}
+
 /// Bernoulli's brachistochrone (`models/brachistochrone.toml`, explicit
 /// dynamics with the path angle a rate-controlled input): from rest at the
 /// origin to (πR, 2R), R = 1 m, under g = 9.81 m/s², the curve of fastest
