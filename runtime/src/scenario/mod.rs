@@ -13,7 +13,8 @@
 //! model = "youbot-glass"             # the CLI name of a built-in model
 //! description = "…"                  # optional
 //!
-//! [initial]                          # s(0) = (θ, θ̇, u), NQ entries each
+//! [initial]                          # s(0) = (θ, θ̇, u), NQ entries each (explicit
+//!                                    # dynamics: theta = x, no theta_dot, u)
 //! theta = [0.0, 0.0, 0.5]
 //! theta_dot = [0.0, 0.0, 0.0]        # optional, default 0
 //! u = "gravity-holding"              # u = −h(θ, 0), or a list like theta
