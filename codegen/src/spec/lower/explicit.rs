@@ -13,7 +13,7 @@
 
 use super::Lowerer;
 use crate::graph::{Id, Node};
-use crate::model::{Constraint, DisturbanceTarget, Dynamics, Model};
+use crate::model::{DisturbanceTarget, Dynamics, Model};
 use crate::spec::ast::{Derivative, Item, Spec};
 use crate::spec::diagnostic::Diagnostics;
 use crate::symbols::Sym;
@@ -115,15 +115,13 @@ impl Lowerer {
         let (Some((inputs, _)), true) = (self.inputs.clone(), self.diags.is_empty()) else {
             return Err(self.diags);
         };
-        let g = &mut self.g;
-        let zero = g.constant(0.0);
+        let zero = self.g.constant(0.0);
         let equation = |sym: Sym| self.equations.get(&sym).map_or(zero, |&(v, _)| v);
         let f: Vec<Id> = (0..states.len as u32)
             .map(|i| equation(Sym::Coord(i)))
             .chain((0..inputs.len as u32).map(|j| equation(Sym::Input(j))))
             .collect();
         let nq = inputs.len;
-        let constraints: Vec<Constraint> = std::mem::take(&mut self.constraints);
         Ok(Model {
             name: spec.name.to_string(),
             graph: self.g,
@@ -138,7 +136,7 @@ impl Lowerer {
             energy: [zero, zero],
             points: Vec::new(),
             payloads: Vec::new(),
-            constraints,
+            constraints: self.constraints,
         })
     }
 }
