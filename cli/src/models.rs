@@ -1,6 +1,7 @@
 //! `vitrum models`: the built-in models, one line each — the name the
 //! scenarios and `vitrum eval` use, the spec's model, its spec and scenario
-//! files (in `models/`), and its sizes: states s = (θ, θ̇, u), inputs v = u̇,
+//! files (in `models/`), and its sizes: states s = (θ, θ̇, u) (explicit
+//! dynamics: s = (x, u)), inputs v = u̇,
 //! disturbances w, smooth constraint pieces.
 
 use vitrum::Model;
@@ -34,13 +35,13 @@ impl WithModel for Describe {
 /// Runs `vitrum models`.
 pub fn run() -> Result<(), String> {
     println!(
-        "{:<14}  {:<14}  {:<21}  {:<19}  {:>6}  {:>6}  {:>12}  constraint pieces",
+        "{:<17}  {:<16}  {:<24}  {:<22}  {:>6}  {:>6}  {:>12}  constraint pieces",
         "name", "spec", "spec file", "scenario", "states", "inputs", "disturbances"
     );
     for source in vitrum_models::MODELS {
         let m = vitrum_models::with_model(source.name, Describe).map_err(|e| e.to_string())?;
         println!(
-            "{:<14}  {:<14}  {:<21}  {:<19}  {:>6}  {:>6}  {:>12}  {}: {}",
+            "{:<17}  {:<16}  {:<24}  {:<22}  {:>6}  {:>6}  {:>12}  {}: {}",
             source.name,
             m.spec,
             source.spec_file,

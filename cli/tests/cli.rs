@@ -158,6 +158,38 @@ fn models_lists_every_built_in_model_with_its_sizes() {
     );
     // Every listed name is one `eval` knows.
     eval(&["eval", fields[0], "--state", START]);
+    // The explicit-dynamics benchmarks: s = (x, u), no constraints.
+    for (line, sizes) in [
+        (
+            lines[3],
+            [
+                "double-integrator",
+                "DoubleIntegrator",
+                "double_integrator.vitrum",
+                "double_integrator.toml",
+                "2",
+                "1",
+                "1",
+                "0:",
+            ],
+        ),
+        (
+            lines[4],
+            [
+                "brachistochrone",
+                "Brachistochrone",
+                "brachistochrone.vitrum",
+                "brachistochrone.toml",
+                "4",
+                "1",
+                "0",
+                "0:",
+            ],
+        ),
+    ] {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(fields, sizes, "{stdout}");
+    }
 }
 
 #[test]
@@ -319,7 +351,7 @@ fn nominal_writes_json_csv_and_figures() {
 /// ([`check_between_nodes_of`]), with Table I's bounds and each strain's
 /// bound `tau`.
 fn check_between_nodes(v: &Value) {
-    check_between_nodes_of(v, 3, &["sigma_x", "sigma_y"]);
+    check_between_nodes_of(v, [3, 3, 3], &["sigma_x", "sigma_y"]);
     let between = &v["between_nodes"];
     assert_eq!(between["theta"][2]["hi"].as_f64(), Some(2.88));
     assert_eq!(between["u"][2]["lo"].as_f64(), Some(-1.0));
@@ -328,19 +360,20 @@ fn check_between_nodes(v: &Value) {
     }
 }
 
-/// The `between_nodes` breakdown of a `nominal.json` for `nq` joints and
-/// the constraint `measures`: per joint θ, θ̇ and u `{min, max, lo, hi,
-/// violation}` with `violation = max(0, max − hi, lo − min)` (θ̇ unbounded
-/// here: null bounds), per measure `{max, bound, violation}` agreeing with
-/// `max_<measure>`; and `max_violation_between_nodes` the largest of them.
-fn check_between_nodes_of(v: &Value, nq: usize, measures: &[&str]) {
+/// The `between_nodes` breakdown of a `nominal.json` with `sizes` entries
+/// of θ, θ̇ and u and the constraint `measures`: per entry `{min, max, lo,
+/// hi, violation}` with `violation = max(0, max − hi, lo − min)` (θ̇
+/// unbounded here: null bounds), per measure `{max, bound, violation}`
+/// agreeing with `max_<measure>`; and `max_violation_between_nodes` the
+/// largest of them.
+fn check_between_nodes_of(v: &Value, sizes: [usize; 3], measures: &[&str]) {
     let between = &v["between_nodes"];
     let mut largest: f64 = 0.0;
-    for kind in ["theta", "theta_dot", "u"] {
+    for (kind, size) in ["theta", "theta_dot", "u"].into_iter().zip(sizes) {
         let joints = between[kind]
             .as_array()
             .unwrap_or_else(|| panic!("{kind}: {between}"));
-        assert_eq!(joints.len(), nq, "{kind}");
+        assert_eq!(joints.len(), size, "{kind}");
         for e in joints {
             let f = |key: &str| e[key].as_f64();
             let (min, max, violation) = (
@@ -372,6 +405,84 @@ fn check_between_nodes_of(v: &Value, nq: usize, measures: &[&str]) {
         largest = largest.max(violation);
     }
     assert_eq!(v["max_violation_between_nodes"].as_f64(), Some(largest));
+}
+
+/// `T` of `vitrum nominal --scenario <scenario>` (from its `nominal.json`),
+/// after checking that it solved.
+fn nominal_time(scenario: &str) -> f64 {
+    let dir = temp_dir(scenario.trim_end_matches(".toml"));
+    let path = format!("models/{scenario}");
+    let (ok, stdout, stderr) = vitrum(&[
+        "nominal",
+        "--scenario",
+        &path,
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "vitrum nominal --scenario {path} failed: {stderr}");
+    assert!(stdout.contains("status: solved"), "{stdout}");
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap()).unwrap();
+    json["T"].as_f64().expect("T")
+}
+
+/// The minimum-time double integrator (`models/double_integrator.toml`,
+/// explicit dynamics): ẍ = a, |a| ≤ 1, from rest at 0 to rest at 1. By
+/// Pontryagin's maximum principle the optimum is bang-bang, a = +1 on
+/// [0, T/2] and −1 after, and from rest at distance d it takes T* = 2√d
+/// (Pontryagin, Boltyanskii, Gamkrelidze, Mishchenko, *The Mathematical
+/// Theory of Optimal Processes*, 1962, the time-optimal control of ẍ = u):
+/// T* = 2, exactly. With N = 10 pieces the switch is a node and RK4 is exact
+/// for these dynamics, so `vitrum nominal` must find T* to the solver's
+/// tolerance.
+#[test]
+fn nominal_solves_the_minimum_time_double_integrator_to_its_optimum() {
+    let t = nominal_time("double_integrator.toml");
+    assert!((t - 2.0).abs() < 1e-9, "T = {t}, T* = 2");
+}
+
+/// The robust tube runs on explicit dynamics unchanged: the double
+/// integrator's `[robust]` table (a velocity error |w| ≤ 0.05) costs time
+/// over T* = 2, and its law keeps 200 Monte Carlo runs in the tube.
+#[test]
+fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
+    let dir = temp_dir("robust-double-integrator");
+    let args = [
+        "robust",
+        "--scenario",
+        "models/double_integrator.toml",
+        "--monte-carlo",
+        "200",
+    ];
+    let (ok, stdout, stderr) = vitrum(&[&args[..], &["--out", dir.to_str().unwrap()]].concat());
+    assert!(ok, "vitrum robust failed: {stderr}");
+    assert!(stdout.contains("status: solved"), "{stdout}");
+    assert!(
+        stdout.contains("200 runs, 0 left the tube, 0 violated a constraint"),
+        "{stdout}"
+    );
+    let json: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("robust.json")).unwrap()).unwrap();
+    let t = json["T"].as_f64().expect("T");
+    assert!(t > 2.0 && t < 2.2, "robust T = {t}");
+}
+
+/// Bernoulli's brachistochrone (`models/brachistochrone.toml`, explicit
+/// dynamics with the path angle a rate-controlled input): from rest at the
+/// origin to (πR, 2R), R = 1 m, under g = 9.81 m/s², the curve of fastest
+/// descent is the half arch of the cycloid through both points, descended
+/// in T* = π √(R/g) = 1.00303334… s (Johann Bernoulli, *Acta Eruditorum*,
+/// 1696–97; the closed form of the cycloid's half period). The optimal angle
+/// grows at a constant rate, which a rate-controlled input represents
+/// exactly, so only RK4's error (N = 10 pieces of 20 steps) is left.
+#[test]
+fn nominal_solves_the_brachistochrone_to_the_cycloid() {
+    let t = nominal_time("brachistochrone.toml");
+    let published = std::f64::consts::PI / 9.81_f64.sqrt();
+    assert!(
+        (t - published).abs() < 1e-9,
+        "T = {t}, T* = π √(R/g) = {published}"
+    );
 }
 
 /// The default run (the README's first command) imposes every path
@@ -416,21 +527,25 @@ fn nominal_solves_every_built_in_scenario() {
             serde_json::from_str(&std::fs::read_to_string(dir.join("nominal.json")).unwrap())
                 .unwrap();
         assert_eq!(v["status"], "solved", "{scenario}: {stdout}");
-        let (nq, measures) = vitrum_models::with_model(source.name, Measures).unwrap();
-        check_between_nodes_of(&v, nq, measures);
+        let (sizes, measures) = vitrum_models::with_model(source.name, Measures).unwrap();
+        check_between_nodes_of(&v, sizes, measures);
         let bounds = stdout.lines().find(|l| l.starts_with("max ")).unwrap_or("");
         assert_eq!(bounds.matches(" (≤ ").count(), measures.len(), "{stdout}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
 
-/// The joints and the constraint measures of a built-in model.
+/// The sizes of the state's parts (θ, θ̇, u) and the constraint measures
+/// of a built-in model.
 struct Measures;
 
 impl vitrum_models::WithModel for Measures {
-    type Output = (usize, &'static [&'static str]);
+    type Output = ([usize; 3], &'static [&'static str]);
     fn run<M: vitrum::Model + Clone + 'static>(self, _: M) -> Self::Output {
-        (M::NQ, M::MEASURES)
+        (
+            vitrum::state_parts::<M>().map(|part| part.len()),
+            M::MEASURES,
+        )
     }
 }
 
@@ -570,7 +685,7 @@ fn nominal_reports_bad_scenarios_with_their_place() {
     );
     assert!(
         stderr.contains(
-            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, two-link-tray)"
+            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, two-link-tray, double-integrator, brachistochrone)"
         ),
         "{stderr}"
     );

@@ -80,4 +80,6 @@ macro_rules! built_in {
 built_in! {
     "youbot-glass" => crate::YoubotGlass, "youbot_glass.vitrum", "youbot_glass.toml";
     "two-link-tray" => crate::TwoLinkTray, "two_link_tray.vitrum", "two_link_tray.toml";
+    "double-integrator" => crate::DoubleIntegrator, "double_integrator.vitrum", "double_integrator.toml";
+    "brachistochrone" => crate::Brachistochrone, "brachistochrone.vitrum", "brachistochrone.toml";
 }

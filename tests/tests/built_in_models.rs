@@ -1,11 +1,14 @@
 //! The checks every built-in model passes, one suite for all of them
-//! (`vitrum_models::MODELS`), each against an independent reference: Γ
-//! symmetric positive definite and the gravity-holding torque at rest,
-//! energy conserved without torque, every generated derivative against
-//! central differences of the function it differentiates, the interval
-//! versions enclosing densely sampled points, and the emitted Rust against
-//! the tape interpreter. States are sampled in the box of the model's
-//! scenario: its θ and u bounds, |θ̇| ≤ 3 where unbounded, |wᵢ| ≤ 0.5.
+//! (`vitrum_models::MODELS`), each against an independent reference: every
+//! generated derivative against central differences of the function it
+//! differentiates, the interval versions enclosing densely sampled points,
+//! the emitted Rust against the tape interpreter; and for mechanisms Γ
+//! symmetric positive definite, the gravity-holding torque at rest,
+//! `Ek = ½ θ̇ᵀΓθ̇`, the power balance `d(Ek + Ep)/dt = θ̇ᵀu` and energy
+//! conserved without torque. Explicit dynamics (`Model::MECHANICAL` false)
+//! have no mass matrix, energies or torques (zero by construction), so they
+//! skip the mechanics. States are sampled in the box of the model's
+//! scenario: its state bounds, |sᵢ| ≤ 3 where unbounded, |wᵢ| ≤ 0.5.
 
 mod common;
 
@@ -86,6 +89,20 @@ fn each_model(check: impl Check) {
     for source in MODELS {
         with_model(source.name, Each { check, source }).expect("a built-in model");
     }
+}
+
+/// Runs `check` on every built-in mechanism (derived from bodies).
+fn each_mechanism(check: impl Check) {
+    #[derive(Clone, Copy)]
+    struct IfMechanical<C>(C);
+    impl<C: Check> Check for IfMechanical<C> {
+        fn run<M: Model + Clone + 'static>(self, model: &M, domain: &Domain) {
+            if M::MECHANICAL {
+                self.0.run(model, domain);
+            }
+        }
+    }
+    each_model(IfMechanical(check));
 }
 
 /// A generated function `f(model, s, w, out)` as a map of z = (s, w) to a
@@ -170,7 +187,7 @@ impl Check for MassMatrix {
 
 #[test]
 fn mass_matrices_are_symmetric_positive_definite() {
-    each_model(MassMatrix);
+    each_mechanism(MassMatrix);
 }
 
 #[derive(Clone, Copy)]
@@ -200,7 +217,7 @@ impl Check for GravityHolding {
 
 #[test]
 fn the_gravity_holding_torque_keeps_every_arm_at_rest() {
-    each_model(GravityHolding);
+    each_mechanism(GravityHolding);
 }
 
 #[derive(Clone, Copy)]
@@ -249,7 +266,55 @@ impl Check for Energy {
 
 #[test]
 fn energy_is_conserved_without_torque() {
-    each_model(Energy);
+    each_mechanism(Energy);
+}
+
+#[derive(Clone, Copy)]
+struct PowerBalance;
+
+impl Check for PowerBalance {
+    /// At random states (w = 0): `Ek = ½ θ̇ᵀΓθ̇`, and the total energy
+    /// changes along f at the rate of the torques' power, `θ̇ᵀu` (central
+    /// difference of E(s + h f), h = 1e-6).
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let nq = M::NQ;
+        for mut z in d.points(4, 100) {
+            z[M::NS..].fill(0.0);
+            let gamma = at(m, M::mass_matrix, nq * nq)(&z);
+            let qd = &z[nq..2 * nq];
+            let kinetic: f64 = 0.5
+                * (0..nq * nq)
+                    .map(|k| qd[k / nq] * gamma[k] * qd[k % nq])
+                    .sum::<f64>();
+            let energy = at(m, M::energy, 2);
+            let name = d.source.name;
+            let e = energy(&z);
+            assert!(
+                (e[0] - kinetic).abs() <= 1e-10 * kinetic.max(1.0),
+                "{name}: Ek = {} ≠ ½ θ̇ᵀΓθ̇ = {kinetic}",
+                e[0]
+            );
+            let f = at(m, M::dynamics, M::NS)(&z);
+            let total = |h: f64| {
+                let moved: Vec<f64> = (z.iter().enumerate())
+                    .map(|(i, x)| x + h * f.get(i).copied().unwrap_or(0.0))
+                    .collect();
+                energy(&moved).iter().sum::<f64>()
+            };
+            let h = 1e-6;
+            let rate = (total(h) - total(-h)) / (2.0 * h);
+            let power: f64 = (0..nq).map(|i| qd[i] * z[2 * nq + i]).sum();
+            assert!(
+                (rate - power).abs() <= 1e-6 * power.abs().max(1.0),
+                "{name}: dE/dt = {rate}, θ̇ᵀu = {power}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_energy_changes_by_the_power_of_the_torques() {
+    each_mechanism(PowerBalance);
 }
 
 #[derive(Clone, Copy)]
