@@ -7,6 +7,8 @@
 //! - [`DoubleIntegrator`] and [`Brachistochrone`]: explicit dynamics, two
 //!   minimum-time benchmarks with known optima (`double_integrator.vitrum`,
 //!   `brachistochrone.vitrum`, docs/spec-language.md).
+//! - [`Youbot5Glass`]: the youBot's full five-joint arm carrying the plate
+//!   (`youbot5_glass.vitrum`, docs/models.md), with the feature `youbot5`.
 //!
 //! [`with_model`] selects one by name ([`NAMES`]).
 
@@ -18,6 +20,8 @@ vitrum::include_model!("youbot_glass.vitrum");
 vitrum::include_model!("two_link_tray.vitrum");
 vitrum::include_model!("double_integrator.vitrum");
 vitrum::include_model!("brachistochrone.vitrum");
+#[cfg(feature = "youbot5")]
+vitrum::include_model!("youbot5_glass.vitrum");
 
 /// The case-study scenario (`youbot_glass.toml`): the nominal time-optimal
 /// transfer of docs/problems.md with τ = 45 kPa.

@@ -54,12 +54,12 @@ pub struct BuiltIn {
 /// Lists the built-in models, `"name" => Type, "spec file", "scenario file";`,
 /// once: [`NAMES`], [`MODELS`] and [`with_model`] are made from the list.
 macro_rules! built_in {
-    ($($name:literal => $model:path, $spec:literal, $scenario:literal;)+) => {
+    ($($(#[$cfg:meta])* $name:literal => $model:path, $spec:literal, $scenario:literal;)+) => {
         /// The names of the built-in models, as scenarios and the CLI write them.
-        pub const NAMES: &[&str] = &[$($name),+];
+        pub const NAMES: &[&str] = &[$($(#[$cfg])* $name),+];
 
         /// The built-in models' sources, in the order of [`NAMES`].
-        pub const MODELS: &[BuiltIn] = &[$(BuiltIn {
+        pub const MODELS: &[BuiltIn] = &[$($(#[$cfg])* BuiltIn {
             name: $name,
             spec_file: $spec,
             spec: include_str!(concat!("../", $spec)),
@@ -70,7 +70,7 @@ macro_rules! built_in {
         /// `visitor.run(model)` with the built-in model called `name`.
         pub fn with_model<V: WithModel>(name: &str, visitor: V) -> Result<V::Output, UnknownModel> {
             match name {
-                $($name => Ok(visitor.run(<$model>::default())),)+
+                $($(#[$cfg])* $name => Ok(visitor.run(<$model>::default())),)+
                 _ => Err(UnknownModel(name.to_owned())),
             }
         }
@@ -82,4 +82,8 @@ built_in! {
     "two-link-tray" => crate::TwoLinkTray, "two_link_tray.vitrum", "two_link_tray.toml";
     "double-integrator" => crate::DoubleIntegrator, "double_integrator.vitrum", "double_integrator.toml";
     "brachistochrone" => crate::Brachistochrone, "brachistochrone.vitrum", "brachistochrone.toml";
+    // Its generated code is six times the youBot's and takes minutes to
+    // compile (bench/README.md): built with the feature `youbot5` only.
+    #[cfg(feature = "youbot5")]
+    "youbot5-glass" => crate::Youbot5Glass, "youbot5_glass.vitrum", "youbot5_glass.toml";
 }
