@@ -16,7 +16,7 @@ use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
-use vitrum::tube::propagate::{FeedbackPiece, Tube};
+use vitrum::tube::propagate::{FeedbackPiece, Propagation, PropagationError, Tube, propagate};
 use vitrum::tube::refine::{RefineSettings, refine};
 use vitrum::tube::start::RobustGuess;
 use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
@@ -239,6 +239,42 @@ fn bad_settings_are_refused_before_the_scheme_runs() {
             spec().pieces + 1,
             shorter.pieces + 1
         )
+    );
+}
+
+/// A law that pushes the state away from the centre (K = +1e9) makes a
+/// tube that stops being finite and positive definite; `propagate` says so
+/// and when, not that the bounder failed.
+#[test]
+fn a_diverging_tube_is_reported_as_such() {
+    let s = settings(1e-3);
+    let propagation = Propagation {
+        bounder: s.bounder,
+        disturbance: s.disturbance.clone(),
+        piece_time: 0.4,
+        steps_per_piece: 10,
+        substeps: 1,
+        inflation: s.inflation,
+        trace_weights: s.trace_weights.clone(),
+        lambda: s.lambda,
+        kappa: s.kappa,
+        rates: None,
+    };
+    let piece = FeedbackPiece {
+        v_ref: vec![0.0],
+        gain: vec![1e9; 3],
+    };
+    let law = vec![piece; 10];
+    let model = PointMass::default();
+    let err = propagate(&model, &propagation, &[0.0; 3], &s.initial_shape, &law).unwrap_err();
+    let PropagationError::Diverged { t } = err else {
+        panic!("not a divergence: {err}");
+    };
+    assert!(t > 0.0 && t < 4.0, "diverges at {t}");
+    let message = err.to_string();
+    assert!(
+        message.starts_with("the tube of the law diverges at t = "),
+        "{message}"
     );
 }
 

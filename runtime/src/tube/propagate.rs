@@ -84,14 +84,15 @@ pub struct Propagation {
     pub rates: Option<Vec<(f64, f64)>>,
 }
 
-/// Integrates the tube from `E(s0, Q0)` along `law`.
+/// Integrates the tube from `E(s0, Q0)` along `law`; `Err` if it diverges
+/// (no longer finite and positive definite) or the bounder refuses it.
 pub fn propagate<M: Model>(
     model: &M,
     settings: &Propagation,
     s0: &[f64],
     q0: &[f64],
     law: &[FeedbackPiece],
-) -> Result<Tube, BoundError> {
+) -> Result<Tube, PropagationError> {
     let l = TubeLayout::of::<M>();
     let n = l.ns;
     let ones = vec![1.0; n];
@@ -123,7 +124,8 @@ pub fn propagate<M: Model>(
         p[l.gain(0, 0)..l.lambda()].copy_from_slice(&piece.gain);
         for j in 0..settings.steps_per_piece {
             unpack(n, &x[n..], &mut full);
-            let start = inflated_bounds(model, settings, &x[..n], &full)?;
+            let t = ((k * settings.steps_per_piece + j) as f64) * dt;
+            let start = inflated_bounds(model, settings, (&x[..n], &full), t)?;
             // Predictor with the start's bound, corrector with the larger of
             // the start's and the predicted end's.
             step(
@@ -136,7 +138,7 @@ pub fn propagate<M: Model>(
             for _ in 0..CORRECTIONS {
                 unpack(n, &next[n..], &mut full);
                 let predicted = full.clone();
-                let end = inflated_bounds(model, settings, &next[..n], &full)?;
+                let end = inflated_bounds(model, settings, (&next[..n], &full), t + dt)?;
                 bounds = (max(&bounds.0, &end.0), max(&bounds.1, &end.1));
                 (lam, kap) = step(
                     model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
@@ -160,6 +162,12 @@ pub fn propagate<M: Model>(
             tube.lambda.push(lam);
             tube.kappa.push(kap);
         }
+    }
+    let (t, q) = (tube.t.last(), tube.q.last());
+    if let (Some(&t), Some(q), Some(shape)) = (t, q, tube.shape.last())
+        && lost(q, shape)
+    {
+        return Err(PropagationError::Diverged { t });
     }
     Ok(tube)
 }
@@ -196,13 +204,43 @@ fn step<M: Model>(
     (lam, kap)
 }
 
-/// Per-row bounds and Ω_c at `E(q, (1 + β) Q)`.
+/// Why [`propagate`] gives no tube.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PropagationError {
+    /// At time `t` (s) the tube's centre is not finite or its shape not
+    /// finite and positive definite, which the tube ODE keeps it: the law
+    /// does not hold the tube together (or the step is too long for it).
+    #[error("the tube of the law diverges at t = {t:.3} s (Q not finite and positive definite)")]
+    Diverged {
+        /// The first time at which it is not finite.
+        t: f64,
+    },
+    /// The bounder refused the tube it was given.
+    #[error("the bounder failed on the tube: {0}")]
+    Bound(#[from] BoundError),
+}
+
+/// Whether the tube `E(q, Q)` is lost: q not finite, or Q not finite and
+/// positive definite.
+fn lost(q: &[f64], shape: &[f64]) -> bool {
+    let n = q.len();
+    let finite = q.iter().chain(shape).all(|v| v.is_finite());
+    !finite
+        || nalgebra::DMatrix::from_row_slice(n, n, shape)
+            .cholesky()
+            .is_none()
+}
+
+/// Per-row bounds and Ω_c at `E(q, (1 + β) Q)`, the tube at time `t`.
 fn inflated_bounds<M: Model>(
     model: &M,
     settings: &Propagation,
-    q: &[f64],
-    shape: &[f64],
-) -> Result<(Vec<f64>, Vec<f64>), BoundError> {
+    (q, shape): (&[f64], &[f64]),
+    t: f64,
+) -> Result<(Vec<f64>, Vec<f64>), PropagationError> {
+    if lost(q, shape) {
+        return Err(PropagationError::Diverged { t });
+    }
     let grown: Vec<f64> = shape
         .iter()
         .map(|v| v * (1.0 + settings.inflation))

@@ -375,22 +375,7 @@ pub(super) fn tube_of<M: Model>(
         kappa: settings.kappa,
         rates,
     };
-    let tube = propagate(model, &propagation, s0, &settings.initial_shape, law)
-        .map_err(|e| format!("the bounder failed on the tube: {e}"))?;
-    let n = M::NS;
-    let bounded = |q: &[f64]| {
-        q.iter().all(|v| v.is_finite())
-            && nalgebra::DMatrix::from_row_slice(n, n, q)
-                .cholesky()
-                .is_some()
-    };
-    if let Some(j) = tube.shape.iter().position(|q| !bounded(q)) {
-        return Err(format!(
-            "the tube of the law diverges at t = {:.3} s (Q not finite and positive definite)",
-            tube.t[j]
-        ));
-    }
-    Ok(tube)
+    propagate(model, &propagation, s0, &settings.initial_shape, law).map_err(|e| e.to_string())
 }
 
 /// The backoffs the tube needs at every sample.
