@@ -82,8 +82,8 @@ built_in! {
     "two-link-tray" => crate::TwoLinkTray, "two_link_tray.vitrum", "two_link_tray.toml";
     "double-integrator" => crate::DoubleIntegrator, "double_integrator.vitrum", "double_integrator.toml";
     "brachistochrone" => crate::Brachistochrone, "brachistochrone.vitrum", "brachistochrone.toml";
-    // Its generated code is six times the youBot's and takes minutes to
-    // compile (bench/README.md): built with the feature `youbot5` only.
+    // Built with the feature `youbot5` only: its generated code is large and
+    // slow to compile (sizes and build times in bench/README.md).
     #[cfg(feature = "youbot5")]
     "youbot5-glass" => crate::Youbot5Glass, "youbot5_glass.vitrum", "youbot5_glass.toml";
 }

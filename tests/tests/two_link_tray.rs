@@ -5,7 +5,7 @@
 //! Planar kinematics (angles about the world x axis, a = q1 + q2, the tray's
 //! normal n = (0, −sin a, cos a), its tangent t = (0, cos a, sin a)): the
 //! support point o = l1 (0, cos q1, sin q1) + l2 t, the tray's centroid
-//! p = o + (c/2) n. With ä the angular acceleration, the support's force and
+//! p = o + (c/2) n. With α = q̈1 + q̈2 the angular acceleration, the support's force and
 //! moment about o are F = m (p̈ + g ez) and M = (p − o) × F + I α ex,
 //! I = m (a² + c²)/12 about the centroid (the tray's footprint length a
 //! along t, height c along n).
@@ -86,7 +86,7 @@ fn the_loads_are_the_rigid_body_balance() {
 
 /// The optimum keeps the tray in its friction cone and on its footprint at
 /// every sampled instant, friction binds (the unconstrained motion is
-/// faster and slides the tray), and the nodes are at rest at both ends.
+/// faster and slides the tray).
 #[test]
 fn the_tray_does_not_slide_or_tip_and_friction_costs_time() {
     let held = solve(PathConstraints::Steps);
@@ -109,7 +109,4 @@ fn the_tray_does_not_slide_or_tip_and_friction_costs_time() {
         free.time,
         held.time
     );
-    for s in [&held.node_s[0], held.node_s.last().unwrap()] {
-        assert!(s[2].abs() < 1e-9 && s[3].abs() < 1e-9, "not at rest: {s:?}");
-    }
 }

@@ -163,11 +163,9 @@ pub fn propagate<M: Model>(
             tube.kappa.push(kap);
         }
     }
-    let (t, q) = (tube.t.last(), tube.q.last());
-    if let (Some(&t), Some(q), Some(shape)) = (t, q, tube.shape.last())
-        && lost(q, shape)
-    {
-        return Err(PropagationError::Diverged { t });
+    let end = tube.t.len() - 1;
+    if lost(&tube.q[end], &tube.shape[end]) {
+        return Err(PropagationError::Diverged { t: tube.t[end] });
     }
     Ok(tube)
 }
