@@ -6,6 +6,7 @@ use std::time::Instant;
 use vitrum::Model;
 use vitrum::closed_loop::{Controller, Decision, NominalMpc, RobustMpc, TubeLaw};
 use vitrum::ocp::{NominalSolution, OcpSpec, solve_nominal};
+use vitrum::scenario::MpcTable;
 use vitrum::sqp::SqpStatus;
 use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
@@ -78,23 +79,23 @@ pub struct Built<'m, M: Model> {
 
 /// Solves the first plan of `kind` for the scenario's problem — the nominal
 /// OCP, or the zero-order tube — and builds its controller, which re-plans
-/// every `replan_every` pieces; says on stderr what it solves.
+/// as the `[mpc]` table says; says on stderr what it solves.
 pub fn build<'m, M: Model + Sync>(
     kind: ControllerKind,
     model: &'m M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
-    replan_every: usize,
+    mpc: &MpcTable,
 ) -> Result<Built<'m, M>, String> {
     let clock = Instant::now();
     let (controller, step) = match kind {
         ControllerKind::Nominal => {
             let first = first_nominal(model, spec, settings)?;
-            nominal_controller(model, spec, settings, &first, replan_every)
+            nominal_controller(model, spec, settings, &first, mpc)
         }
         ControllerKind::Robust | ControllerKind::Tube => {
             let first = first_tube(model, spec, settings)?;
-            tube_controller(kind, model, spec, settings, &first, replan_every)?
+            tube_controller(kind, model, spec, settings, &first, mpc)?
         }
     };
     Ok(Built {
@@ -135,22 +136,23 @@ pub fn first_tube<M: Model>(
     }
 }
 
-/// The nominal MPC from its first plan, re-planning every `replan_every`
-/// pieces, and that plan's RK4 step (s).
+/// The nominal MPC from its first plan, re-planning as `table` says, and
+/// that plan's RK4 step (s).
 pub fn nominal_controller<'m, M: Model>(
     model: &'m M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     first: &NominalSolution,
-    replan_every: usize,
+    table: &MpcTable,
 ) -> (AnyController<'m, M>, f64) {
     let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
     let mut mpc = NominalMpc::new(model, spec, &settings.sqp, first);
-    mpc.replan_every = replan_every;
+    mpc.replan_every = table.replan_every;
+    mpc.soft_penalty = (table.soft_penalty > 0.0).then_some(table.soft_penalty);
     (AnyController::Nominal(Box::new(mpc)), step)
 }
 
-/// The robust MPC (re-planning every `replan_every` pieces) or the tube
+/// The robust MPC (re-planning every `table.replan_every` pieces) or the tube
 /// law (`kind`) from a solved tube, and the tube's RK4 step (s).
 pub fn tube_controller<'m, M: Model>(
     kind: ControllerKind,
@@ -158,7 +160,7 @@ pub fn tube_controller<'m, M: Model>(
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     first: &ZeroOrder,
-    replan_every: usize,
+    table: &MpcTable,
 ) -> Result<(AnyController<'m, M>, f64), String> {
     let tube = first.tube.as_ref().ok_or("the robust solve made no tube")?;
     let step = tube.t[1] - tube.t[0];
@@ -166,7 +168,7 @@ pub fn tube_controller<'m, M: Model>(
     let controller = match kind {
         ControllerKind::Robust => {
             let mut mpc = RobustMpc::new(model, spec, settings, first).ok_or(invalid)?;
-            mpc.replan_every = replan_every;
+            mpc.replan_every = table.replan_every;
             AnyController::Robust(Box::new(mpc))
         }
         ControllerKind::Tube => AnyController::Tube(

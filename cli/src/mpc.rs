@@ -44,13 +44,7 @@ fn serve<M: Model + Sync>(mut model: M, scenario: &Scenario, args: &MpcArgs) -> 
         .resolve_robust(&mut model)
         .map_err(|e| e.to_string())?;
     eprint!("vitrum mpc ({}): ", args.controller.name());
-    let built = build(
-        args.controller,
-        &model,
-        &spec,
-        &settings,
-        scenario.mpc.replan_every,
-    )?;
+    let built = build(args.controller, &model, &spec, &settings, &scenario.mpc)?;
     eprintln!(
         "ready after {:.2} s; one JSON line per measurement",
         built.plan_seconds

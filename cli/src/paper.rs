@@ -19,7 +19,7 @@ use std::time::Instant;
 use vitrum::Model;
 use vitrum::closed_loop::{ClosedLoop, Noise, Run, Summary, campaign};
 use vitrum::ocp::{NominalSolution, OcpSpec};
-use vitrum::scenario::Scenario;
+use vitrum::scenario::{MpcTable, Scenario};
 use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, tube_backoffs};
 
 /// Arguments of `vitrum paper`.
@@ -114,7 +114,7 @@ fn paper<M: Model + Sync>(
             nominal: &nominal,
             tube: &tube,
             seed: args.seed,
-            replan_every: scenario.mpc.replan_every,
+            mpc: &scenario.mpc,
         };
         run.campaign(kind, runs)
     })
@@ -180,7 +180,7 @@ struct Trial<'a, M: Model> {
     nominal: &'a NominalSolution,
     tube: &'a ZeroOrder,
     seed: u64,
-    replan_every: usize,
+    mpc: &'a MpcTable,
 }
 
 impl<M: Model + Sync> Trial<'_, M> {
@@ -188,20 +188,16 @@ impl<M: Model + Sync> Trial<'_, M> {
     /// with their trajectories.
     fn campaign(&self, kind: ControllerKind, runs: usize) -> Result<Campaign, String> {
         let (controller, step) = match kind {
-            ControllerKind::Nominal => nominal_controller(
-                self.model,
-                self.spec,
-                self.settings,
-                self.nominal,
-                self.replan_every,
-            ),
+            ControllerKind::Nominal => {
+                nominal_controller(self.model, self.spec, self.settings, self.nominal, self.mpc)
+            }
             _ => tube_controller(
                 kind,
                 self.model,
                 self.spec,
                 self.settings,
                 self.tube,
-                self.replan_every,
+                self.mpc,
             )?,
         };
         let mut plant = ClosedLoop::new(

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use vitrum::Model;
 use vitrum::closed_loop::{ClosedLoop, Noise, Summary, campaign};
 use vitrum::ocp::OcpSpec;
-use vitrum::scenario::{Scenario, Sweep};
+use vitrum::scenario::{MpcTable, Scenario, Sweep};
 use vitrum::tube::zero_order::ZeroOrderSettings;
 
 /// Arguments of `vitrum simulate`.
@@ -95,8 +95,8 @@ fn simulate<M: Model + Clone + Sync>(
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     let mut done = Vec::new();
     for (p, range) in shard.pieces(points, args.runs) {
-        let (model, spec, settings, replan_every) = &resolved[p];
-        let built = build(args.controller, model, spec, settings, *replan_every)?;
+        let (model, spec, settings, mpc) = &resolved[p];
+        let built = build(args.controller, model, spec, settings, mpc)?;
         let plant = ClosedLoop::new(
             model,
             spec,
@@ -168,13 +168,13 @@ fn resolve_points<M: Model + Clone>(
     model: &M,
     scenario: &Scenario,
     sweep: Option<&Sweep>,
-) -> Result<Vec<(M, OcpSpec, ZeroOrderSettings, usize)>, String> {
+) -> Result<Vec<(M, OcpSpec, ZeroOrderSettings, MpcTable)>, String> {
     let Some(sweep) = sweep else {
         let mut model = model.clone();
         let (spec, settings) = scenario
             .resolve_robust(&mut model)
             .map_err(|e| e.to_string())?;
-        return Ok(vec![(model, spec, settings, scenario.mpc.replan_every)]);
+        return Ok(vec![(model, spec, settings, scenario.mpc.clone())]);
     };
     (0..sweep.points())
         .map(|p| {
@@ -182,7 +182,7 @@ fn resolve_points<M: Model + Clone>(
             let mut model = model.clone();
             let (spec, settings) =
                 (point.resolve_robust(&mut model)).map_err(|e| sweep.locate(p, e).to_string())?;
-            Ok((model, spec, settings, point.mpc.replan_every))
+            Ok((model, spec, settings, point.mpc))
         })
         .collect()
 }

@@ -34,13 +34,6 @@ pub trait Nlp {
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]);
     /// A starting point.
     fn initial_guess(&self, x: &mut [f64]);
-    /// Multipliers of `(g, h)` to start from with the starting point (a
-    /// warm start), written into `z`; `false` (the default): none, and
-    /// the first QP takes its Hessian from the quasi-Newton blocks.
-    fn initial_multipliers(&self, z: &mut [f64]) -> bool {
-        let _ = z;
-        false
-    }
     /// `φ(x)` and its gradient.
     fn objective(&mut self, x: &[f64], grad: &mut [f64]) -> f64;
     /// `(row, col)` of every structurally nonzero Jacobian entry; rows are

@@ -247,6 +247,27 @@ fn the_mpc_table_defaults_to_a_re_plan_per_piece_and_needs_at_least_one() {
 }
 
 #[test]
+fn the_soft_penalty_defaults_to_soft_rows_and_is_not_negative() {
+    let parsed = Scenario::from_toml_str(YOUBOT_GLASS_SCENARIO, FILE).unwrap();
+    assert_eq!(parsed.mpc.soft_penalty, vitrum::closed_loop::SOFT_PENALTY);
+    let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nsoft_penalty = -1.0\n");
+    let d = one_invalid(&text);
+    assert_eq!(
+        (d.field.as_str(), d.message.as_str()),
+        ("mpc.soft_penalty", "needs 0 ≤ ρ < inf, got -1")
+    );
+    assert_eq!(d.location, Some((text.lines().count(), 16)));
+    let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nsoft_penalty = 0.0\n");
+    assert_eq!(
+        Scenario::from_toml_str(&text, FILE)
+            .unwrap()
+            .mpc
+            .soft_penalty,
+        0.0
+    );
+}
+
+#[test]
 fn unknown_field_is_a_parse_error_with_line_and_column() {
     let text = edited("steps_per_piece = 10", "step_per_piece = 10");
     let Err(ScenarioError::Parse(d)) = Scenario::from_toml_str(&text, FILE) else {

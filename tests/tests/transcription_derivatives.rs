@@ -1,8 +1,8 @@
 //! The multiple-shooting NLP of the youBot with every path constraint after
-//! every RK4 step: its rows, its constraint Jacobian against central
-//! differences of the constraint values, and its exact element Hessians,
-//! summed and one by one, against central differences of the Lagrangian's
-//! gradient.
+//! every RK4 step, with hard and with soft rows: its rows, its constraint
+//! Jacobian against central differences of the constraint values, and its
+//! exact element Hessians, summed and one by one, against central
+//! differences of the Lagrangian's gradient.
 
 mod common;
 
@@ -36,10 +36,21 @@ fn spec(m: &mut M) -> OcpSpec {
     spec
 }
 
-/// A random point: node states within the bounds, |v| ≤ 20, and T in
-/// [0.08, 0.16], so that an RK4 step lasts 8–16 ms, as in the case study.
+/// The NLP of `spec` with hard rows, and with soft ones.
+fn both_nlps(m: &M, spec: OcpSpec) -> [MultipleShooting<'_, M>; 2] {
+    [
+        MultipleShooting::new(m, spec.clone()),
+        MultipleShooting::new(m, spec).soften(10.0),
+    ]
+}
+
+/// A random point: node states within the bounds, |v| ≤ 20, T in
+/// [0.08, 0.16], so that an RK4 step lasts 8–16 ms, as in the case study,
+/// and slacks (if any) in [0, 0.1].
 fn random_x(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
-    let mut x = vec![0.0; nlp.n_vars()];
+    let mut x: Vec<f64> = (0..nlp.n_vars())
+        .map(|_| r.random_range(0.0..0.1))
+        .collect();
     for k in 0..=nlp.spec().pieces {
         x[MultipleShooting::<M>::s(k)..][..M::NS].copy_from_slice(&state(r));
         if k < nlp.spec().pieces {
@@ -100,8 +111,9 @@ fn dense_jacobian(nlp: &mut MultipleShooting<M>, x: &[f64]) -> Vec<f64> {
     jac
 }
 
-/// Rows: the pieces at the interior nodes, and after each inner step the
-/// pieces and one row per finite side of every θ, θ̇, u bound.
+/// Rows: the pieces at the interior nodes (and the bounds there, when
+/// soft), after each inner step the pieces and one row per finite side of
+/// every θ, θ̇, u bound, and (when soft) two per given target component.
 #[test]
 fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
     let mut m = M::default();
@@ -113,11 +125,17 @@ fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
     assert_eq!(finite_sides, 6 + 3 + 6);
     let nc = M::CONSTRAINTS.len();
     let (n, steps) = (spec.pieces, spec.steps_per_piece);
-    let nlp = MultipleShooting::new(&m, spec);
+    let [hard, soft] = both_nlps(&m, spec);
+    let per_step = nc + finite_sides;
+    assert_eq!(hard.n_ineq(), (n - 1) * nc + n * (steps - 1) * per_step);
+    // Soft: the interior nodes' bounds are rows too, each piece has a slack
+    // per kind of row, and each given target component two rows and a slack.
+    let target = 2 * M::NS;
     assert_eq!(
-        nlp.n_ineq(),
-        (n - 1) * nc + n * (steps - 1) * (nc + finite_sides)
+        soft.n_ineq(),
+        (n - 1) * per_step + n * (steps - 1) * per_step + target
     );
+    assert_eq!(soft.n_vars(), hard.n_vars() + n * per_step + M::NS);
 }
 
 /// Each entry to 1e-6 of its row's largest (rounding in the model's
@@ -126,24 +144,25 @@ fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
 fn jacobian_matches_central_differences_of_the_constraints() {
     let mut m = M::default();
     let spec = spec(&mut m);
-    let mut nlp = MultipleShooting::new(&m, spec);
-    let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
     let mut r = rng(60);
-    for _ in 0..3 {
-        let x = random_x(&nlp, &mut r);
-        let jac = dense_jacobian(&mut nlp, &x);
-        for j in 0..n {
-            let column =
-                central_difference(|x| values(&mut nlp, x), &x, j, relative_step(&x, j, 1e-6));
-            for i in 0..rows {
-                let (a, fd) = (jac[i * n + j], column[i]);
-                let row_scale = jac[i * n..(i + 1) * n]
-                    .iter()
-                    .fold(1.0_f64, |m, a| m.max(a.abs()));
-                assert!(
-                    (a - fd).abs() <= 1e-6 * row_scale,
-                    "J[{i}][{j}] = {a}, finite difference {fd}"
-                );
+    for mut nlp in both_nlps(&m, spec) {
+        let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
+        for _ in 0..3 {
+            let x = random_x(&nlp, &mut r);
+            let jac = dense_jacobian(&mut nlp, &x);
+            for j in 0..n {
+                let column =
+                    central_difference(|x| values(&mut nlp, x), &x, j, relative_step(&x, j, 1e-6));
+                for i in 0..rows {
+                    let (a, fd) = (jac[i * n + j], column[i]);
+                    let row_scale = jac[i * n..(i + 1) * n]
+                        .iter()
+                        .fold(1.0_f64, |m, a| m.max(a.abs()));
+                    assert!(
+                        (a - fd).abs() <= 1e-6 * row_scale,
+                        "J[{i}][{j}] = {a}, finite difference {fd}"
+                    );
+                }
             }
         }
     }
@@ -157,31 +176,32 @@ fn jacobian_matches_central_differences_of_the_constraints() {
 fn lagrangian_hessian_matches_central_differences_of_its_gradient() {
     let mut m = M::default();
     let spec = spec(&mut m);
-    let mut nlp = MultipleShooting::new(&m, spec);
-    let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
-    let elements = nlp.elements();
     let mut r = rng(61);
-    for _ in 0..3 {
-        let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
-        let mut hess = vec![0.0; n * n];
-        for (e, block) in elements.iter().zip(&blocks) {
-            let w = e.vars.len();
-            for (a, &va) in e.vars.iter().enumerate() {
-                for (b, &vb) in e.vars.iter().enumerate() {
-                    hess[va * n + vb] += block[a * w + b];
+    for mut nlp in both_nlps(&m, spec) {
+        let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
+        let elements = nlp.elements();
+        for _ in 0..3 {
+            let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
+            let mut hess = vec![0.0; n * n];
+            for (e, block) in elements.iter().zip(&blocks) {
+                let w = e.vars.len();
+                for (a, &va) in e.vars.iter().enumerate() {
+                    for (b, &vb) in e.vars.iter().enumerate() {
+                        hess[va * n + vb] += block[a * w + b];
+                    }
                 }
             }
+            let t = nlp.t();
+            let gradient = |x: &[f64]| {
+                let jac = dense_jacobian(&mut nlp, x);
+                let mut g: Vec<f64> = (0..n)
+                    .map(|j| (0..rows).map(|i| z[i] * jac[i * n + j]).sum())
+                    .collect();
+                g[t] += 1.0;
+                g
+            };
+            assert_matches_finite_differences(&hess, &x, gradient);
         }
-        let t = nlp.t();
-        let gradient = |x: &[f64]| {
-            let jac = dense_jacobian(&mut nlp, x);
-            let mut g: Vec<f64> = (0..n)
-                .map(|j| (0..rows).map(|i| z[i] * jac[i * n + j]).sum())
-                .collect();
-            g[t] += 1.0;
-            g
-        };
-        assert_matches_finite_differences(&hess, &x, gradient);
     }
 }
 
@@ -194,29 +214,30 @@ fn lagrangian_hessian_matches_central_differences_of_its_gradient() {
 fn each_element_hessian_matches_central_differences_of_its_lagrangian() {
     let mut m = M::default();
     let spec = spec(&mut m);
-    let mut nlp = MultipleShooting::new(&m, spec);
-    let n = nlp.n_vars();
-    let elements = nlp.elements();
     let mut r = rng(62);
-    for _ in 0..2 {
-        let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
-        for (e, block) in elements.iter().zip(&blocks) {
-            assert!(!e.objective, "the objective T has no curvature");
-            let at = |y: &[f64]| {
-                let mut x = x.clone();
-                for (&v, &y) in e.vars.iter().zip(y) {
-                    x[v] = y;
-                }
-                x
-            };
-            let gradient = |y: &[f64]| {
-                let jac = dense_jacobian(&mut nlp, &at(y));
-                (e.vars.iter())
-                    .map(|&v| e.constraints.iter().map(|&i| z[i] * jac[i * n + v]).sum())
-                    .collect()
-            };
-            let y: Vec<f64> = e.vars.iter().map(|&v| x[v]).collect();
-            assert_matches_finite_differences(block, &y, gradient);
+    for mut nlp in both_nlps(&m, spec) {
+        let n = nlp.n_vars();
+        let elements = nlp.elements();
+        for _ in 0..2 {
+            let (x, z, blocks) = hessians_at_random_point(&mut nlp, &mut r);
+            for (e, block) in elements.iter().zip(&blocks) {
+                assert!(!e.objective, "the objective T has no curvature");
+                let at = |y: &[f64]| {
+                    let mut x = x.clone();
+                    for (&v, &y) in e.vars.iter().zip(y) {
+                        x[v] = y;
+                    }
+                    x
+                };
+                let gradient = |y: &[f64]| {
+                    let jac = dense_jacobian(&mut nlp, &at(y));
+                    (e.vars.iter())
+                        .map(|&v| e.constraints.iter().map(|&i| z[i] * jac[i * n + v]).sum())
+                        .collect()
+                };
+                let y: Vec<f64> = e.vars.iter().map(|&v| x[v]).collect();
+                assert_matches_finite_differences(block, &y, gradient);
+            }
         }
     }
 }

@@ -30,7 +30,7 @@ mod tube_law;
 pub use campaign::{Summary, campaign};
 pub use law::{Controller, Decision, Law};
 pub use noise::{Disturbance, Noise};
-pub use nominal_mpc::NominalMpc;
+pub use nominal_mpc::{NominalMpc, SOFT_PENALTY};
 pub use plant::{ClosedLoop, Run, Violations};
 pub use replan::FEASIBLE_VIOLATION;
 pub use robust_mpc::RobustMpc;

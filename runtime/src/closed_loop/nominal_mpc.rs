@@ -7,8 +7,20 @@
 //! plan keeps the old one and the decision says why; with fewer pieces
 //! than [`NominalMpc::min_pieces`] left (too few controls to meet the
 //! target) the plan runs out open loop.
+//!
+//! Re-solves have soft path rows and target ([`NominalMpc::soft_penalty`],
+//! [`MultipleShooting::soften`]). Noise pushes the state of a time-optimal
+//! plan, which rides its constraints and its bounds on v, where the hard
+//! rows and target cannot all hold from the first steps; the linearised
+//! problem is then inconsistent, and a hard re-solve ends in elastic and
+//! restoration steps, often with no plan. A soft re-solve's QPs are always
+//! consistent; it makes the hard optimum when the rows can hold, and a
+//! plan that exceeds its rows the least (reported) when they cannot. A
+//! plan must still meet the target.
+//!
+//! [`MultipleShooting::soften`]: crate::ocp::MultipleShooting::soften
 
-use super::replan::{Plan, replan_settings, resolve, timed};
+use super::replan::{FEASIBLE_VIOLATION, Plan, replan_settings, resolve, timed};
 use super::{Controller, Decision, Law};
 use crate::Model;
 use crate::ocp::{NominalSolution, OcpSpec};
@@ -29,7 +41,15 @@ pub struct NominalMpc<'m, M: Model> {
     pub replan_every: usize,
     /// The settings of the re-solves.
     pub settings: SqpSettings,
+    /// The penalty ρ of the re-solves' soft rows per unit of a row (a
+    /// fraction of its bound), [`MultipleShooting::soften`]
+    /// (`None`: hard rows).
+    pub soft_penalty: Option<f64>,
 }
+
+/// The default [`NominalMpc::soft_penalty`]: far above the multipliers of
+/// the case study's rows, in seconds per unit of a row.
+pub const SOFT_PENALTY: f64 = 100.0;
 
 // Not derived: that would ask `M: Clone`, and the model is borrowed.
 impl<M: Model> Clone for NominalMpc<'_, M> {
@@ -68,6 +88,7 @@ impl<'m, M: Model> NominalMpc<'m, M> {
             min_pieces: (M::NS - 1).div_ceil(M::NQ),
             replan_every: 1,
             settings: replan_settings(settings),
+            soft_penalty: Some(SOFT_PENALTY),
         }
     }
 }
@@ -98,11 +119,19 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
         let due = t > self.plan.start && self.since >= self.replan_every;
         if due && left >= self.min_pieces {
             let tail = self.plan.tail_spec(&self.spec, self.next, s, None);
-            let (model, spec, settings) = (self.model, &self.spec, &self.settings);
-            let (plan, next) = (&self.plan, self.next);
+            let (model, settings) = (self.model, &self.settings);
+            let (plan, next, soft) = (&self.plan, self.next, self.soft_penalty);
+            let mut excess = 0.0;
             let replanned = timed(&mut decision, t, || {
-                resolve(model, spec, plan, next, t, tail, settings)
+                let (status, plan, slack) = resolve(model, plan, next, t, tail, soft, settings)?;
+                excess = slack;
+                Ok((status, plan))
             });
+            if excess > FEASIBLE_VIOLATION {
+                decision.message = format!(
+                    "re-plan at t = {t:.6} s exceeds a path constraint by {excess:.2e} of its bound (soft rows)"
+                );
+            }
             self.since = 0;
             if let Some(plan) = replanned {
                 self.plan = plan;

@@ -2,12 +2,12 @@
 //! tightened by a tube's backoffs, solved again from a measured state on
 //! the pieces a plan has left, warm-started at the plan's tail.
 //!
-//! Without noise that tail is already a KKT point of the new problem: (7)'s
-//! objective depends on T alone, so its stationarity conditions in s and v
-//! are homogeneous in the multipliers, and the tail's multipliers, scaled
-//! to meet the one in T ([`MultipleShooting::warm_start_multipliers`]),
-//! satisfy them. The re-solve starts from that tail and those multipliers,
-//! so its first step already has the exact Hessian.
+//! The re-solve starts from the tail's nodes and controls, without
+//! multipliers: under noise the old plan's multipliers, carried over and
+//! scaled, make the first exact Hessian a poor model of the new problem
+//! (bench/README.md, "Re-plans under noise"), while the first QP's
+//! quasi-Newton Hessian takes a short step to the new problem's feasible
+//! set, whose multipliers then give the exact Hessian.
 //!
 //! A re-solve runs at most [`REPLAN_ITERATIONS`] SQP iterations, with the
 //! feasibility tolerance [`FEASIBLE_VIOLATION`] ([`replan_settings`]). Its
@@ -36,15 +36,14 @@ pub(super) fn replan_settings(settings: &SqpSettings) -> SqpSettings {
     }
 }
 
-/// A plan: node states, controls and duration from a start time, and the
-/// multipliers of the problem it solved (N pieces).
+/// A plan: node states, controls and duration from a start time (N
+/// pieces).
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Plan {
     pub start: f64,
     pub s: Vec<Vec<f64>>,
     pub v: Vec<Vec<f64>>,
     pub time: f64,
-    pub multipliers: Vec<f64>,
 }
 
 impl Plan {
@@ -55,7 +54,6 @@ impl Plan {
             s: solution.node_s.clone(),
             v: solution.node_v.clone(),
             time: solution.time,
-            multipliers: solution.multipliers.clone(),
         }
     }
 
@@ -97,43 +95,46 @@ impl Plan {
 }
 
 /// Re-solves `tail` (a [`Plan::tail_spec`] of `plan` from state s at its
-/// piece `next`) at time t: the new plan and how its solve ended, or why it
-/// makes none. `spec` is the problem `plan` solved.
+/// piece `next`) at time t, with soft rows of penalty ρ if `soft` is
+/// `Some(ρ)` ([`MultipleShooting::soften`]): the new plan, how its solve
+/// ended and its largest path excess (0 with hard rows), or why it makes
+/// none (a soft plan must still meet the target).
 pub(super) fn resolve<M: Model>(
     model: &M,
-    spec: &OcpSpec,
     plan: &Plan,
     next: usize,
     t: f64,
     tail: OcpSpec,
+    soft: Option<f64>,
     settings: &SqpSettings,
-) -> Result<(SqpStatus, Plan), (SqpStatus, String)> {
+) -> Result<(SqpStatus, Plan, f64), (SqpStatus, String)> {
     let mut nodes = vec![tail.initial.iter().map(|x| x.unwrap_or(0.0)).collect()];
     nodes.extend_from_slice(&plan.s[next + 1..]);
     let time = tail.initial_time.clamp(tail.time.0, tail.time.1);
     let guess = Guess::new(&tail, M::NS, M::NQ, nodes, plan.v[next..].to_vec(), time)
         .map_err(|e| (SqpStatus::NumericalError, format!("the warm start: {e}")))?;
-    // The old plan's problem, to carry its multipliers over.
-    let old = plan.tail_spec(spec, 0, &plan.s[0], None);
-    let multipliers = MultipleShooting::new(model, old).tail_multipliers(&plan.multipliers, next);
     let mut nlp = MultipleShooting::new(model, tail);
+    if let Some(penalty) = soft {
+        nlp = nlp.soften(penalty);
+    }
     nlp.warm_start(guess);
-    nlp.warm_start_multipliers(&multipliers);
     let result = sqp::solve(&mut nlp, settings, |_| {});
     if result.constraint_violation > FEASIBLE_VIOLATION {
         return Err((result.status, result.message));
     }
+    let (excess, miss) = nlp.largest_slacks(&result.x);
+    if miss > FEASIBLE_VIOLATION {
+        let message = format!("its plan misses the target by {miss:.2e} of a bound's width");
+        return Err((result.status, message));
+    }
     let (s, v, time) = nlp.unpack(&result.x);
-    Ok((
-        result.status,
-        Plan {
-            start: t,
-            s,
-            v,
-            time,
-            multipliers: result.multipliers,
-        },
-    ))
+    let plan = Plan {
+        start: t,
+        s,
+        v,
+        time,
+    };
+    Ok((result.status, plan, excess))
 }
 
 /// Runs a re-plan at time t and records it in `decision` (its wall time,

@@ -205,15 +205,8 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         let steps = self.spec.steps_per_piece;
         let tail = from.tail_spec(&self.spec, next, x, Some(backoffs));
         let settings = &self.settings;
-        let (status, centre) = resolve(
-            self.model,
-            &self.spec,
-            from,
-            next,
-            t,
-            tail.clone(),
-            &settings.sqp,
-        )?;
+        let (status, centre, _) =
+            resolve(self.model, from, next, t, tail.clone(), None, &settings.sqp)?;
         let keep = |message: String| (status, message);
         let rk4 = Rk4 {
             steps,

@@ -138,14 +138,16 @@ impl PathRows {
     }
 
     /// The rows' Jacobian at `x`, written row by row into `out`: at a node
-    /// (`sens` = `None`) `∂c/∂s` (NS columns); after an inner step
+    /// (`sens` = `None`) `∂row/∂s` (NS columns); after an inner step
     /// `∂row/∂x · S` for the step's sensitivity `S = ∂x/∂p` (NS × np,
-    /// row-major, p = (s_k, v_k, T)).
+    /// row-major, p = (s_k, v_k, T)). The bound rows follow the pieces if
+    /// `bounds` (as [`Self::values`]' `step`).
     pub(super) fn jacobian<M: Model>(
         &mut self,
         model: &M,
         x: &[f64],
         sens: Option<&[f64]>,
+        bounds: bool,
         out: &mut [f64],
     ) {
         let ns = M::NS;
@@ -164,12 +166,20 @@ impl PathRows {
             }
             row.iter_mut().for_each(|o| *o *= scale);
         }
-        if let Some(s) = sens {
+        if bounds {
             let nc = self.piece_scale.len();
             for (r, b) in self.bound_rows.iter().enumerate() {
                 let row = &mut out[(nc + r) * width..(nc + r + 1) * width];
-                for (o, dx) in row.iter_mut().zip(&s[b.state * width..]) {
-                    *o = b.slope * dx;
+                match sens {
+                    None => {
+                        row.fill(0.0);
+                        row[b.state] = b.slope;
+                    }
+                    Some(s) => {
+                        for (o, dx) in row.iter_mut().zip(&s[b.state * width..]) {
+                            *o = b.slope * dx;
+                        }
+                    }
                 }
             }
         }

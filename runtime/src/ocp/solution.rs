@@ -40,7 +40,7 @@ pub struct NominalSolution {
     /// Controls v_k (one per piece).
     pub node_v: Vec<Vec<f64>>,
     /// The multipliers of the NLP's rows (defects, then path rows) from the
-    /// last QP: with the solution, a warm start of a related solve.
+    /// last QP.
     pub multipliers: Vec<f64>,
     /// Each constraint's bound (`M::MEASURES` order).
     pub bounds: Vec<f64>,

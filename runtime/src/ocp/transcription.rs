@@ -12,6 +12,21 @@
 //! through them. v is constant on a piece, so its bounds hold everywhere.
 //! Element k of the Lagrangian is `(s_k, v_k, T)` with piece k's defect and
 //! its path constraints.
+//!
+//! **Soft rows** ([`MultipleShooting::soften`]), for re-plans from a
+//! measured state that noise has pushed where the hard rows cannot hold:
+//! the interior nodes' bounds become rows too, and every path row r of
+//! piece k reads `row − σ_{k,r} ≤ 0` with a slack `σ_{k,r} ≥ 0` shared by
+//! that row's samples in the piece (the node and every inner step). The
+//! target is soft too: each given component of s_N is free within its
+//! bounds, with the rows `±(s_N,i − s_T,i)/w − σ_i ≤ 0` (w the width of
+//! its bound, 1 if none). The objective becomes `T + ρ Σ σ`, the exact ℓ₁
+//! penalty: for ρ above the sum of a slack's row multipliers, a problem
+//! whose rows can hold has the hard optimum. Where they cannot, ρ weighs
+//! path excess, target error and T against each other. The linearised
+//! problems stay consistent (σ absorbs any row, the interior nodes are
+//! free), so the SQP seldom needs elastic QPs or restoration. Slacks come
+//! after T, the target's rows after the path rows.
 
 use super::path::PathRows;
 use super::problem::{Guess, OcpSpec, PathConstraints};
@@ -33,10 +48,12 @@ pub struct MultipleShooting<'m, M: Model> {
     /// evaluation), reused by the exact Hessian.
     traces: Vec<Trace>,
     traced_x: Vec<f64>,
-    /// Where the solver starts, if not from the default guess …
+    /// Where the solver starts, if not from the default guess.
     guess: Option<Guess>,
-    /// … and the multipliers it starts with, if any.
-    multipliers: Option<Vec<f64>>,
+    /// The penalty ρ of the soft rows, if soft …
+    soft: Option<f64>,
+    /// … and the target's soft rows: component i of s_N, its value, 1/w.
+    soft_target: Vec<(usize, f64, f64)>,
 }
 
 /// Index helpers of the variable vector.
@@ -56,12 +73,30 @@ impl<M: Model> MultipleShooting<'_, M> {
     pub fn t(&self) -> usize {
         self.spec.pieces * Self::stride() + M::NS
     }
-    /// Path-constraint rows at node k (k ≥ 1).
+    /// Path-constraint rows at node k: none at the fixed start, the pieces
+    /// at interior nodes, and the bounds too when soft.
     fn node_rows(&self, k: usize) -> usize {
         match self.spec.path_constraints {
             PathConstraints::Off => 0,
-            _ => usize::from(k > 0) * self.rows.at_node(),
+            _ if k == 0 => 0,
+            _ if self.soft.is_some() => self.rows.at_step(),
+            _ => self.rows.at_node(),
         }
+    }
+    /// Slacks per piece: one per kind of path row (soft rows only).
+    fn slacks_per_piece(&self) -> usize {
+        match (self.soft, self.spec.path_constraints) {
+            (Some(_), PathConstraints::Nodes | PathConstraints::Steps) => self.rows.at_step(),
+            _ => 0,
+        }
+    }
+    /// Index of the slack of row kind r in piece k.
+    fn slack(&self, k: usize, r: usize) -> usize {
+        self.t() + 1 + k * self.slacks_per_piece() + r
+    }
+    /// Index of the slack of the target's j-th soft component.
+    fn target_slack(&self, j: usize) -> usize {
+        self.t() + 1 + self.spec.pieces * self.slacks_per_piece() + j
     }
     /// Path-constraint rows after each inner step `1..steps` of a piece.
     fn step_rows(&self) -> usize {
@@ -76,6 +111,41 @@ impl<M: Model> MultipleShooting<'_, M> {
     }
     fn first_row(&self, k: usize) -> usize {
         (0..k).map(|j| self.rows_per_piece(j)).sum()
+    }
+    /// The soft rows' parts: `row − σ` on every soft path row, the target's
+    /// rows, and their Jacobian entries, which `jacobian_structure` puts
+    /// last (`entries`).
+    fn soft_parts(&self, x: &[f64], values: &mut [f64], entries: Option<&mut [f64]>) {
+        let per_piece = self.slacks_per_piece();
+        let n_eq = self.n_eq();
+        if per_piece > 0 {
+            for k in 0..self.spec.pieces {
+                let first = n_eq + self.first_row(k);
+                for i in 0..self.rows_per_piece(k) {
+                    values[first + i] -= x[self.slack(k, i % per_piece)];
+                }
+            }
+        }
+        let row = n_eq + self.first_row(self.spec.pieces);
+        let s_n = Self::s(self.spec.pieces);
+        for (j, &(i, target, weight)) in self.soft_target.iter().enumerate() {
+            let excess = weight * (x[s_n + i] - target);
+            let sigma = x[self.target_slack(j)];
+            values[row + 2 * j] = excess - sigma;
+            values[row + 2 * j + 1] = -excess - sigma;
+        }
+        if let Some(entries) = entries {
+            let path = if per_piece > 0 {
+                self.first_row(self.spec.pieces)
+            } else {
+                0
+            };
+            entries[..path].fill(-1.0);
+            for (j, &(_, _, weight)) in self.soft_target.iter().enumerate() {
+                let e = &mut entries[path + 4 * j..][..4];
+                e.copy_from_slice(&[weight, -1.0, -weight, -1.0]);
+            }
+        }
     }
 }
 
@@ -92,7 +162,8 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             traces: vec![Trace::default(); spec.pieces],
             traced_x: Vec::new(),
             guess: None,
-            multipliers: None,
+            soft: None,
+            soft_target: Vec::new(),
             rows: PathRows::new(model, &spec),
             spec,
             rk4,
@@ -100,6 +171,36 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             sens: vec![0.0; M::NS * np],
             x_end: vec![0.0; M::NS],
         }
+    }
+
+    /// Makes the path rows and the target soft with penalty ρ = `penalty`
+    /// > 0 (see the module's doc); call before [`Self::warm_start`].
+    pub fn soften(mut self, penalty: f64) -> Self {
+        assert!(penalty > 0.0, "the penalty of soft rows must be positive");
+        assert!(self.guess.is_none(), "soften before warm-starting");
+        self.soft = Some(penalty);
+        let bounds = self.spec.state_bounds();
+        self.soft_target = (self.spec.target.iter().enumerate())
+            .filter_map(|(i, value)| {
+                let width = bounds[i].1 - bounds[i].0;
+                let weight = if width.is_finite() && width > 0.0 {
+                    1.0 / width
+                } else {
+                    1.0
+                };
+                value.map(|v| (i, v, weight))
+            })
+            .collect();
+        self
+    }
+
+    /// The largest slacks of a point x (0 with hard rows), as fractions of
+    /// their bounds' widths: `(path, target)`, by how much the plan exceeds
+    /// its worst path row and misses the target.
+    pub fn largest_slacks(&self, x: &[f64]) -> (f64, f64) {
+        let largest = |s: &[f64]| s.iter().fold(0.0_f64, |m, &s| m.max(s));
+        let target = self.target_slack(0);
+        (largest(&x[self.t() + 1..target]), largest(&x[target..]))
     }
 
     /// Starts the solver from `guess` (made for this problem by
@@ -112,47 +213,6 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             "a guess made for another problem"
         );
         self.guess = Some(guess);
-    }
-
-    /// Starts the solver with multipliers of the rows (defects, then path
-    /// rows; e.g. [`Self::tail_multipliers`] of an earlier solve), so that
-    /// its first QP has the exact Hessian: `z` scaled by the c > 0 that makes
-    /// the stationarity in T hold at the starting point, `1 + c Σᵣ zᵣ
-    /// ∂cᵣ/∂T = 0` (the objective is T alone, so the stationarity in s and
-    /// v is homogeneous in the multipliers and keeps holding). Without such
-    /// a c (T's sum ≥ 0), the solver starts without multipliers.
-    pub fn warm_start_multipliers(&mut self, z: &[f64]) {
-        assert_eq!(
-            z.len(),
-            self.n_eq() + self.n_ineq(),
-            "multipliers of another problem"
-        );
-        let mut x = vec![0.0; self.n_vars()];
-        self.initial_guess(&mut x);
-        let structure = self.jacobian_structure();
-        let (mut c, mut jac) = (vec![0.0; z.len()], vec![0.0; structure.len()]);
-        self.constraints(&x, &mut c, Some(&mut jac));
-        let t = self.t();
-        let along_t: f64 = (structure.iter().zip(&jac))
-            .filter(|((_, col), _)| *col == t)
-            .map(|((row, _), d)| z[*row] * d)
-            .sum();
-        let scale = -1.0 / along_t;
-        self.multipliers =
-            (scale.is_finite() && scale > 0.0).then(|| z.iter().map(|zr| scale * zr).collect());
-    }
-
-    /// This problem's row multipliers `z` carried to the same problem on
-    /// its pieces k.. with the state at node k fixed: the defects and path
-    /// rows of those pieces, without node k's path rows (a fixed initial
-    /// state has none). With the tail of the solution, the warm start of a
-    /// shrinking-horizon re-solve.
-    pub fn tail_multipliers(&self, z: &[f64], k: usize) -> Vec<f64> {
-        let n_eq = self.n_eq();
-        let mut tail = z[k * M::NS..n_eq].to_vec();
-        let path = n_eq + self.first_row(k) + self.node_rows(k);
-        tail.extend_from_slice(&z[path..n_eq + self.n_ineq()]);
-        tail
     }
 
     /// The OCP being solved.
@@ -176,7 +236,7 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
 
 impl<M: Model> Nlp for MultipleShooting<'_, M> {
     fn n_vars(&self) -> usize {
-        self.t() + 1
+        self.t() + 1 + self.spec.pieces * self.slacks_per_piece() + self.soft_target.len()
     }
 
     fn n_eq(&self) -> usize {
@@ -184,17 +244,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn n_ineq(&self) -> usize {
-        self.first_row(self.spec.pieces)
-    }
-
-    fn initial_multipliers(&self, z: &mut [f64]) -> bool {
-        match &self.multipliers {
-            Some(m) => {
-                z.copy_from_slice(m);
-                true
-            }
-            None => false,
-        }
+        self.first_row(self.spec.pieces) + 2 * self.soft_target.len()
     }
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
@@ -204,8 +254,14 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         for k in 0..=sp.pieces {
             let s = Self::s(k);
             let sample = backoffs.map(|b| &b.states[k * sp.steps_per_piece]);
+            // Soft interior nodes hold their bounds as rows.
+            let as_rows = self.soft.is_some() && self.node_rows(k) > 0;
             for (i, &b) in state.iter().enumerate() {
-                (lb[s + i], ub[s + i]) = narrowed(b, sample.map_or(0.0, |d| d[i]));
+                (lb[s + i], ub[s + i]) = if as_rows {
+                    (f64::NEG_INFINITY, f64::INFINITY)
+                } else {
+                    narrowed(b, sample.map_or(0.0, |d| d[i]))
+                };
             }
             if k < sp.pieces {
                 for i in 0..nq {
@@ -214,7 +270,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 }
             }
         }
-        for (first, fixed) in [(0, &sp.initial), (Self::s(sp.pieces), &sp.target)] {
+        let target = (self.soft_target.is_empty()).then_some((Self::s(sp.pieces), &sp.target));
+        for (first, fixed) in std::iter::once((0, &sp.initial)).chain(target) {
             for (i, value) in fixed.iter().enumerate() {
                 if let Some(v) = *value {
                     (lb[first + i], ub[first + i]) = (v, v);
@@ -223,6 +280,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         }
         let t = self.t();
         (lb[t], ub[t]) = sp.time;
+        lb[t + 1..].fill(0.0);
+        ub[t + 1..].fill(f64::INFINITY);
     }
 
     /// The warm start if given. Else a linear interpolation of θ and u
@@ -238,6 +297,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 x[Self::v(k)..][..M::NQ].copy_from_slice(v);
             }
             x[self.t()] = g.time();
+            x[self.t() + 1..].fill(0.0);
             return;
         }
         let sp = &self.spec;
@@ -265,12 +325,16 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             }
         }
         x[self.t()] = sp.initial_time;
+        x[self.t() + 1..].fill(0.0);
     }
 
     fn objective(&mut self, x: &[f64], grad: &mut [f64]) -> f64 {
+        let t = self.t();
         grad.fill(0.0);
-        grad[self.t()] = 1.0;
-        x[self.t()]
+        grad[t] = 1.0;
+        let rho = self.soft.unwrap_or(0.0);
+        grad[t + 1..].fill(rho);
+        x[t] + rho * x[t + 1..].iter().sum::<f64>()
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
@@ -294,6 +358,21 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             for _ in self.node_rows(k)..self.rows_per_piece(k) {
                 e.extend(shooting_cols(k).map(|c| (row, c)));
                 row += 1;
+            }
+        }
+        if self.slacks_per_piece() > 0 {
+            for k in 0..self.spec.pieces {
+                let first = n_eq + self.first_row(k);
+                for i in 0..self.rows_per_piece(k) {
+                    e.push((first + i, self.slack(k, i % self.slacks_per_piece())));
+                }
+            }
+        }
+        let row = n_eq + self.first_row(self.spec.pieces);
+        let s_n = Self::s(self.spec.pieces);
+        for (j, &(i, _, _)) in self.soft_target.iter().enumerate() {
+            for side in [row + 2 * j, row + 2 * j + 1] {
+                e.extend([(side, s_n + i), (side, self.target_slack(j))]);
             }
         }
         e
@@ -322,16 +401,13 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     let sample = k * steps;
                     (&b.pieces[sample][..], &b.states[sample][..])
                 });
-                rows.values(
-                    self.model,
-                    s_k,
-                    false,
-                    backoff,
-                    &mut values[row..row + node_rows],
-                );
+                let bounds = self.soft.is_some();
+                let out = &mut values[row..row + node_rows];
+                rows.values(self.model, s_k, bounds, backoff, out);
                 if let Some(jac) = jacobian.as_deref_mut() {
                     let n = node_rows * ns;
-                    rows.jacobian(self.model, s_k, None, &mut jac[path_entry..path_entry + n]);
+                    let out = &mut jac[path_entry..path_entry + n];
+                    rows.jacobian(self.model, s_k, None, bounds, out);
                     path_entry += n;
                 }
                 row += node_rows;
@@ -359,7 +435,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     rows.values(model, xj, true, backoff, &mut values[row..row + step_rows]);
                     if let (Some(jac), Some(sj)) = (jac_ref.as_deref_mut(), sj) {
                         let n = step_rows * np;
-                        rows.jacobian(model, xj, Some(sj), &mut jac[path_entry..path_entry + n]);
+                        let out = &mut jac[path_entry..path_entry + n];
+                        rows.jacobian(model, xj, Some(sj), true, out);
                         path_entry += n;
                     }
                     row += step_rows;
@@ -381,6 +458,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 }
             }
         }
+        self.soft_parts(x, values, jacobian.map(|jac| &mut jac[path_entry..]));
         if self.work.record {
             self.work.record = false;
             self.traced_x.clear();

@@ -44,6 +44,7 @@
 //!
 //! [mpc]                              # optional, this default
 //! replan_every = 1                   # re-plan every this many pieces of the plan
+//! soft_penalty = 100                 # ρ of the nominal MPC's soft rows; 0: hard rows
 //! ```
 //!
 //! The `[robust]` table (the disturbance set, the terminal ellipsoid and

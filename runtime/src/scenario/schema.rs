@@ -115,12 +115,19 @@ pub struct MpcTable {
     /// Re-plan at the start of every this many pieces of the current plan
     /// (≥ 1): the re-planning period is this many times its T/N.
     pub replan_every: usize,
+    /// The penalty ρ of the nominal MPC's soft rows
+    /// ([`NominalMpc::soft_penalty`](crate::closed_loop::NominalMpc::soft_penalty));
+    /// 0 for hard rows.
+    pub soft_penalty: f64,
 }
 
 impl Default for MpcTable {
-    /// Re-plan at every piece, as the paper's MPC.
+    /// Re-plan at every piece, as the paper's MPC, with soft rows.
     fn default() -> Self {
-        MpcTable { replan_every: 1 }
+        MpcTable {
+            replan_every: 1,
+            soft_penalty: crate::closed_loop::SOFT_PENALTY,
+        }
     }
 }
 

@@ -116,6 +116,10 @@ impl Scenario {
         let replan_every = self.mpc.replan_every;
         let between = "piece between re-plans";
         check::at_least_one(&mut errors, "mpc.replan_every", replan_every, between);
+        let (rho, finite) = (self.mpc.soft_penalty, |v: f64| {
+            (0.0..f64::INFINITY).contains(&v)
+        });
+        check::needs(&mut errors, "mpc.soft_penalty", rho, finite, "0 ≤ ρ < inf");
         if let Some(starts) = &tr.starts {
             let field = "transcription.starts";
             check::at_least_one(&mut errors, field, starts.len(), "initial time");

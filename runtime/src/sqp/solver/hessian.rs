@@ -8,10 +8,10 @@ use crate::nlp::Nlp;
 
 impl Sqp<'_> {
     /// Whether this iteration's QP has the exact element Hessians (then in
-    /// `exact_blocks`): once multipliers exist (after the first QP, or from
-    /// a warm start), while the problem has them; else the BFGS blocks.
+    /// `exact_blocks`): once multipliers exist (after the first QP), while
+    /// the problem has them; else the BFGS blocks.
     pub(super) fn exact_hessians(&mut self, nlp: &mut impl Nlp, iteration: usize) -> bool {
-        let with_multipliers = iteration > 0 || self.warm;
+        let with_multipliers = iteration > 0;
         if self.have_exact && with_multipliers {
             let z = self.lay.constraint_multipliers(&self.z);
             self.have_exact = nlp.lagrangian_hessians(&self.point.x, &z, &mut self.exact_blocks);

@@ -120,8 +120,6 @@ struct Sqp<'s> {
     bfgs: Vec<DampedBfgs>,
     exact_blocks: Vec<Vec<f64>>,
     have_exact: bool,
-    /// Whether the problem gave multipliers with its starting point.
-    warm: bool,
     /// This iteration's QP: P, q, A (entry values) and b.
     p_values: Vec<f64>,
     q: Vec<f64>,
@@ -148,28 +146,14 @@ impl<'s> Sqp<'s> {
             x0[i] = x0[i].clamp(lay.lb[i], lay.ub[i]);
         }
         let point = Point::evaluate(nlp, &x0, lay.jac.len());
-        // A warm start's multipliers give the first QP its exact Hessian
-        // and expected active rows: every equality, and the inequalities
-        // whose multiplier exceeds their slack at x (the QP's b at d = 0).
-        let (mut z, mut active) = (vec![0.0; lay.n_rows], vec![false; lay.n_rows]);
-        let (mut a_values, mut b) = (Vec::new(), Vec::new());
-        let mut warm_z = vec![0.0; lay.n_eq + lay.n_ineq];
-        let warm = nlp.initial_multipliers(&mut warm_z);
-        if warm {
-            for (r, &zr) in warm_z.iter().enumerate() {
-                z[lay.qp_row(r)] = zr;
-            }
-            lay.a_and_b(&point.x, &point.c, &point.jac, false, &mut a_values, &mut b);
-            lay.update_active(&z, &b, &mut active);
-        }
         Sqp {
             settings,
             qps: Qps {
                 plain: lay.qp(false),
                 elastic: None,
             },
-            z,
-            active,
+            z: vec![0.0; lay.n_rows],
+            active: vec![false; lay.n_rows],
             next_active: vec![false; lay.n_rows],
             filter: Filter::new(lay.violation(&point.c).0),
             convexifier: Convexifier::new(n, &lay.p_entries, lay.diagonal_entries()),
@@ -180,11 +164,10 @@ impl<'s> Sqp<'s> {
                 .collect(),
             exact_blocks: vec![Vec::new(); lay.elements.len()],
             have_exact: settings.hessian == HessianStrategy::Exact,
-            warm,
             p_values: Vec::new(),
             q: Vec::new(),
-            a_values,
-            b,
+            a_values: Vec::new(),
+            b: Vec::new(),
             trial: point.x.clone(),
             trial_c: vec![0.0; point.c.len()],
             trial_grad: vec![0.0; n],
