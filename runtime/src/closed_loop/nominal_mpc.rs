@@ -10,13 +10,14 @@
 //!
 //! Re-solves have soft path rows and target ([`NominalMpc::soft_penalty`],
 //! [`MultipleShooting::soften`]). Noise pushes the state of a time-optimal
-//! plan, which rides its constraints and its bounds on v, where the hard
-//! rows and target cannot all hold from the first steps; the linearised
-//! problem is then inconsistent, and a hard re-solve ends in elastic and
-//! restoration steps, often with no plan. A soft re-solve's QPs are always
-//! consistent; it makes the hard optimum when the rows can hold, and a
-//! plan that exceeds its rows the least (reported) when they cannot. A
-//! plan must still meet the target.
+//! plan, which rides its constraints and its bounds on v, where the rows
+//! and the target can hold only at a steep price in T, or not at all; a
+//! hard re-solve's linearised problems are then inconsistent, and it ends
+//! in elastic and restoration steps, often with no plan. A soft re-solve's
+//! QPs stay consistent, and its plan weighs path excess and target miss
+//! (each reported in the decision when above [`FEASIBLE_VIOLATION`]) against
+//! T at the price ρ. The next re-plan starts from the state that plan
+//! reaches, so a miss is corrected while pieces are left to re-plan.
 //!
 //! [`MultipleShooting::soften`]: crate::ocp::MultipleShooting::soften
 
@@ -121,15 +122,18 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
             let tail = self.plan.tail_spec(&self.spec, self.next, s, None);
             let (model, settings) = (self.model, &self.settings);
             let (plan, next, soft) = (&self.plan, self.next, self.soft_penalty);
-            let mut excess = 0.0;
+            let mut slacks = (0.0, 0.0);
             let replanned = timed(&mut decision, t, || {
-                let (status, plan, slack) = resolve(model, plan, next, t, tail, soft, settings)?;
-                excess = slack;
+                let (status, (plan, largest)) =
+                    resolve(model, plan, next, t, tail, soft, settings)?;
+                slacks = largest;
                 Ok((status, plan))
             });
-            if excess > FEASIBLE_VIOLATION {
+            let (excess, miss) = slacks;
+            if excess.max(miss) > FEASIBLE_VIOLATION {
                 decision.message = format!(
-                    "re-plan at t = {t:.6} s exceeds a path constraint by {excess:.2e} of its bound (soft rows)"
+                    "re-plan at t = {t:.6} s (soft rows) exceeds a path constraint by {excess:.2e} \
+                     of its bound and misses the target by {miss:.2e} of a bound's width"
                 );
             }
             self.since = 0;

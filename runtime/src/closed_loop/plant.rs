@@ -90,7 +90,8 @@ pub struct Run {
     pub failed_replans: usize,
     /// Wall time of each re-solve (s).
     pub solve_seconds: Vec<f64>,
-    /// Why each failed re-solve was not used.
+    /// Why each failed re-solve was not used, and what each used one
+    /// reported (e.g. the excess of soft rows).
     pub messages: Vec<String>,
     /// `(t, s)` at every check point, when recording.
     pub trajectory: Vec<(f64, Vec<f64>)>,
@@ -405,6 +406,8 @@ fn record_decision(run: &mut Run, d: &Decision) {
             run.replans += 1;
         } else {
             run.failed_replans += 1;
+        }
+        if !d.message.is_empty() {
             run.messages.push(d.message.clone());
         }
     }

@@ -27,6 +27,10 @@ pub const FEASIBLE_VIOLATION: f64 = 1e-6;
 /// The re-solves' iteration limit (the plant does not wait).
 const REPLAN_ITERATIONS: usize = 30;
 
+/// How a re-plan ended: with its solve's status, a plan (and what comes
+/// with it), or why it made none.
+pub(super) type Replan<P> = Result<(SqpStatus, P), (SqpStatus, String)>;
+
 /// The settings of a re-solve: `settings` with the limits above.
 pub(super) fn replan_settings(settings: &SqpSettings) -> SqpSettings {
     SqpSettings {
@@ -97,8 +101,8 @@ impl Plan {
 /// Re-solves `tail` (a [`Plan::tail_spec`] of `plan` from state s at its
 /// piece `next`) at time t, with soft rows of penalty ρ if `soft` is
 /// `Some(ρ)` ([`MultipleShooting::soften`]): the new plan, how its solve
-/// ended and its largest path excess (0 with hard rows), or why it makes
-/// none (a soft plan must still meet the target).
+/// ended and its largest slacks (path excess, target miss; 0 with hard
+/// rows), or why it makes none.
 pub(super) fn resolve<M: Model>(
     model: &M,
     plan: &Plan,
@@ -107,7 +111,7 @@ pub(super) fn resolve<M: Model>(
     tail: OcpSpec,
     soft: Option<f64>,
     settings: &SqpSettings,
-) -> Result<(SqpStatus, Plan, f64), (SqpStatus, String)> {
+) -> Replan<(Plan, (f64, f64))> {
     let mut nodes = vec![tail.initial.iter().map(|x| x.unwrap_or(0.0)).collect()];
     nodes.extend_from_slice(&plan.s[next + 1..]);
     let time = tail.initial_time.clamp(tail.time.0, tail.time.1);
@@ -122,11 +126,6 @@ pub(super) fn resolve<M: Model>(
     if result.constraint_violation > FEASIBLE_VIOLATION {
         return Err((result.status, result.message));
     }
-    let (excess, miss) = nlp.largest_slacks(&result.x);
-    if miss > FEASIBLE_VIOLATION {
-        let message = format!("its plan misses the target by {miss:.2e} of a bound's width");
-        return Err((result.status, message));
-    }
     let (s, v, time) = nlp.unpack(&result.x);
     let plan = Plan {
         start: t,
@@ -134,7 +133,7 @@ pub(super) fn resolve<M: Model>(
         v,
         time,
     };
-    Ok((result.status, plan, excess))
+    Ok((result.status, (plan, nlp.largest_slacks(&result.x))))
 }
 
 /// Runs a re-plan at time t and records it in `decision` (its wall time,
@@ -142,7 +141,7 @@ pub(super) fn resolve<M: Model>(
 pub(super) fn timed<P>(
     decision: &mut Decision,
     t: f64,
-    replan: impl FnOnce() -> Result<(SqpStatus, P), (SqpStatus, String)>,
+    replan: impl FnOnce() -> Replan<P>,
 ) -> Option<P> {
     let clock = Instant::now();
     let outcome = replan();

@@ -21,7 +21,7 @@
 //! verified tube that contains the state, and the closed loop keeps the
 //! guarantee of the first tube while it can only gain time.
 
-use super::replan::{Plan, replan_settings, resolve, timed};
+use super::replan::{Plan, Replan, replan_settings, resolve, timed};
 use super::{Controller, Decision, TubeLaw};
 use crate::Model;
 use crate::ocp::{Backoffs, OcpSpec, resimulate};
@@ -148,7 +148,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
     /// ended; or why there is none. Runs up to [`Self::iterations`]
     /// zero-order steps: the first tightened by the current tube's
     /// backoffs, each next by the tube of the one before.
-    fn replan(&self, t: f64, x: &[f64]) -> Result<(SqpStatus, TubePlan), (SqpStatus, String)> {
+    fn replan(&self, t: f64, x: &[f64]) -> Replan<TubePlan> {
         let steps = self.spec.steps_per_piece;
         let factor = 1.0 + self.settings.margin;
         let mut best: Option<(SqpStatus, TubePlan)> = None;
@@ -157,7 +157,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         let mut last;
         for _ in 0..self.iterations.max(1) {
             let backoffs = from.tail_backoffs(next, steps, factor);
-            let (status, plan, verdict) = match self.step(t, x, &from.centre, next, backoffs) {
+            let (status, (plan, verdict)) = match self.step(t, x, &from.centre, next, backoffs) {
                 Ok(step) => step,
                 Err(e) => return best.ok_or(e),
             };
@@ -201,11 +201,11 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         from: &Plan,
         next: usize,
         backoffs: Backoffs,
-    ) -> Result<(SqpStatus, TubePlan, Verdict), (SqpStatus, String)> {
+    ) -> Replan<(TubePlan, Verdict)> {
         let steps = self.spec.steps_per_piece;
         let tail = from.tail_spec(&self.spec, next, x, Some(backoffs));
         let settings = &self.settings;
-        let (status, centre, _) =
+        let (status, (centre, _)) =
             resolve(self.model, from, next, t, tail.clone(), None, &settings.sqp)?;
         let keep = |message: String| (status, message);
         let rk4 = Rk4 {
@@ -225,7 +225,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             verify(self.model, &tail, settings, x, centre.time, &law, None).map_err(keep)?;
         let plan = TubePlan::new(self.model, &tail, centre, tube, &law)
             .ok_or_else(|| keep("its tube has a Q that is not positive definite".into()))?;
-        Ok((status, plan, verdict))
+        Ok((status, (plan, verdict)))
     }
 }
 
