@@ -349,13 +349,10 @@ fn measure_backoffs<M: Model>(b: &Backoffs) -> Vec<Vec<f64>> {
     b.pieces
         .iter()
         .map(|pieces| {
-            M::MEASURES
-                .iter()
+            (0..M::MEASURES.len())
                 .map(|m| {
-                    M::CONSTRAINTS
-                        .iter()
-                        .zip(pieces)
-                        .filter(|(c, _)| c.split('[').next() == Some(m))
+                    (M::PIECE_MEASURES.iter().zip(pieces))
+                        .filter(|(k, _)| **k == m)
                         .map(|(_, v)| *v)
                         .fold(0.0, f64::max)
                 })

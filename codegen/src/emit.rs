@@ -51,6 +51,10 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     };
     let pieces = names(model.pieces().map(|p| p.name.as_str()).collect());
     let measures = names(model.constraints.iter().map(|c| c.name.as_str()).collect());
+    let piece_measures = (model.constraints.iter().enumerate())
+        .flat_map(|(i, c)| c.pieces.iter().map(move |_| i.to_string()))
+        .collect::<Vec<_>>()
+        .join(", ");
     let payloads = names(model.payloads.iter().map(|p| p.name.as_str()).collect());
     let rows = fns
         .hessian_rows
@@ -74,6 +78,10 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     let _ = writeln!(
         w,
         "    const MEASURES: &'static [&'static str] = &[{measures}];"
+    );
+    let _ = writeln!(
+        w,
+        "    const PIECE_MEASURES: &'static [usize] = &[{piece_measures}];"
     );
     let _ = writeln!(
         w,

@@ -65,6 +65,9 @@ pub trait Model: Sync {
     const CONSTRAINTS: &'static [&'static str];
     /// Names of the constraints as written (abs form), in output order.
     const MEASURES: &'static [&'static str];
+    /// For each constraint piece, the index of its constraint in
+    /// [`Model::MEASURES`] (a constraint's pieces are adjacent).
+    const PIECE_MEASURES: &'static [usize];
     /// Names of the payloads.
     const PAYLOADS: &'static [&'static str];
     /// Points of [`Model::points`].

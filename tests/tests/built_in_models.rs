@@ -422,6 +422,54 @@ fn constraint_derivatives_match_finite_differences() {
     each_model(ConstraintDerivatives);
 }
 
+/// A constraint holds (`measure ≤ bound`) exactly where all its pieces
+/// (those `Model::PIECE_MEASURES` maps to it) are ≤ 0, at random points
+/// away from the boundary (|measure − bound| above 1e-9 of the bound).
+#[derive(Clone, Copy)]
+struct PiecesOfConstraints;
+
+impl Check for PiecesOfConstraints {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let (np, nm) = (M::CONSTRAINTS.len(), M::MEASURES.len());
+        assert_eq!(M::PIECE_MEASURES.len(), np, "{}", d.source.name);
+        let mut held = vec![0usize; nm];
+        for z in d.points(14, 2000) {
+            let pieces = at(m, M::constraints, np)(&z);
+            let measures = at(m, M::measures, nm)(&z);
+            let bounds = at(m, M::bounds, nm)(&z);
+            for k in 0..nm {
+                let gap = bounds[k] - measures[k];
+                if gap.abs() <= 1e-9 * bounds[k].abs().max(1.0) {
+                    continue;
+                }
+                let of_k = (M::PIECE_MEASURES.iter().zip(&pieces)).filter(|(c, _)| **c == k);
+                let pieces_hold = of_k.map(|(_, p)| *p).all(|p| p <= 0.0);
+                assert_eq!(
+                    pieces_hold,
+                    gap > 0.0,
+                    "{}: {} = {} against its bound {} at {z:?}",
+                    d.source.name,
+                    M::MEASURES[k],
+                    measures[k],
+                    bounds[k]
+                );
+                held[k] += usize::from(gap > 0.0);
+            }
+        }
+        // Both sides of every constraint were sampled.
+        assert!(
+            held.iter().all(|&h| h > 0 && h < 2000),
+            "{}: {held:?}",
+            d.source.name
+        );
+    }
+}
+
+#[test]
+fn each_constraint_holds_where_its_pieces_do() {
+    each_model(PiecesOfConstraints);
+}
+
 #[derive(Clone, Copy)]
 struct Enclosures;
 

@@ -353,16 +353,10 @@ pub(crate) fn constraints_hold<M: Model>(r: &mut impl Report, model: &M, name: &
     let (mut measure, mut bound) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
     model.measures(s, &w, &mut measure);
     model.bounds(s, &w, &mut bound);
-    // The pieces `sigma_x[++]`, `sigma_x[+-]`, … of the constraint
-    // `sigma_x` are adjacent: report each violated constraint once.
-    let base = |k: usize| {
-        M::CONSTRAINTS[k]
-            .split('[')
-            .next()
-            .unwrap_or(M::CONSTRAINTS[k])
-    };
+    // A constraint's pieces are adjacent: report each violated one once.
     let pieces: Vec<usize> = (0..c.len()).collect();
-    for group in pieces.chunk_by(|&a, &b| base(a) == base(b)) {
+    let constraint = |k: usize| M::PIECE_MEASURES[k];
+    for group in pieces.chunk_by(|&a, &b| constraint(a) == constraint(b)) {
         let violated: Vec<(String, f64)> = (group.iter())
             .filter(|&&k| c[k] > 0.0 || c[k].is_nan())
             .map(|&k| (M::CONSTRAINTS[k].to_owned(), c[k]))
@@ -370,9 +364,8 @@ pub(crate) fn constraints_hold<M: Model>(r: &mut impl Report, model: &M, name: &
         if violated.is_empty() {
             continue;
         }
-        let constraint = base(group[0]);
-        let measure = (M::MEASURES.iter().position(|m| *m == constraint))
-            .map(|k| (constraint.to_owned(), measure[k], bound[k]));
+        let k = constraint(group[0]);
+        let measure = Some((M::MEASURES[k].to_owned(), measure[k], bound[k]));
         let problem = Problem::Violates {
             state: name.to_owned(),
             pieces: violated,

@@ -45,14 +45,9 @@ pub(super) struct PathRows {
 pub fn piece_scales<M: Model>(model: &M) -> Vec<f64> {
     let mut bounds = vec![0.0; M::MEASURES.len()];
     model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
-    M::CONSTRAINTS
+    M::PIECE_MEASURES
         .iter()
-        .map(|p| {
-            let name = p.split('[').next().unwrap_or(p);
-            let k = M::MEASURES
-                .iter()
-                .position(|m| *m == name)
-                .expect("piece of a constraint");
+        .map(|&k| {
             let beta = bounds[k].abs();
             if beta > 0.0 && beta.is_finite() {
                 1.0 / beta
