@@ -102,30 +102,10 @@ impl ModelView {
 }
 
 fn call_compiled<M: Model>(m: &M, name: &str, s: &[f64], w: &[f64]) -> Vec<f64> {
-    let (ns, nw, nq) = (M::NS, M::NW, M::NQ);
-    let (np, nm) = (M::CONSTRAINTS.len(), M::MEASURES.len());
-    let nz = ns + nw;
-    let len = match name {
-        "dynamics" => ns,
-        "jac_s" => ns * ns,
-        "mass_matrix" => nq * nq,
-        "bias" => nq,
-        "constraints" => np,
-        "measures" => nm,
-        "loads" => 6 * M::PAYLOADS.len(),
-        "hessians" => M::HESSIAN_ROWS.len() * nz * nz,
-        other => panic!("the CLI does not evaluate `{other}`"),
-    };
-    let mut out = vec![0.0; len];
-    match name {
-        "dynamics" => m.dynamics(s, w, &mut out),
-        "jac_s" => m.jac_s(s, w, &mut out),
-        "mass_matrix" => m.mass_matrix(s, w, &mut out),
-        "bias" => m.bias(s, w, &mut out),
-        "constraints" => m.constraints(s, w, &mut out),
-        "measures" => m.measures(s, w, &mut out),
-        "loads" => m.loads(s, w, &mut out),
-        _ => m.hessians(s, w, &mut out),
-    }
+    let (_, len) = (M::FUNCTIONS.iter())
+        .find(|(f, _)| *f == name)
+        .unwrap_or_else(|| panic!("the model has no function `{name}`"));
+    let mut out = vec![0.0; *len];
+    m.call(name, s, w, &[], &mut out);
     out
 }

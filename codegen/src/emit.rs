@@ -88,6 +88,14 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
         "    const PAYLOADS: &'static [&'static str] = &[{payloads}];"
     );
     let _ = writeln!(w, "    const POINTS: usize = {};", model.points.len() / 3);
+    let outputs = (fns.functions.iter())
+        .map(|f| format!("({:?}, {})", f.name, f.n_out()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(
+        w,
+        "    const FUNCTIONS: &'static [(&'static str, usize)] = &[{outputs}];"
+    );
     let _ = writeln!(w, "    fn params(&self) -> &{params} {{ &self.params }}");
     let _ = writeln!(
         w,
@@ -108,6 +116,7 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
             k = f.n_out(),
         );
     }
+    emit_call(w, fns);
     let _ = writeln!(w, "}}\n");
 
     let _ = writeln!(
@@ -120,6 +129,28 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     }
     let _ = writeln!(w, "}}");
     out
+}
+
+/// `Model::call`: every function by its name.
+fn emit_call(w: &mut String, fns: &ModelFunctions) {
+    let _ = writeln!(
+        w,
+        "    fn call<S: {RT}::Scalar>(&self, name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) -> bool {{\n        \
+         match name {{"
+    );
+    for f in &fns.functions {
+        let point = if f.reads_point { ", r" } else { "" };
+        let _ = writeln!(
+            w,
+            "            {:?} => self.{n}(s, w{point}, out),",
+            f.name,
+            n = f.name
+        );
+    }
+    let _ = writeln!(
+        w,
+        "            _ => return false,\n        }}\n        true\n    }}"
+    );
 }
 
 fn emit_params(w: &mut String, model: &Model, params: &str) {

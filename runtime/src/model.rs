@@ -72,6 +72,9 @@ pub trait Model: Sync {
     const PAYLOADS: &'static [&'static str];
     /// Points of [`Model::points`].
     const POINTS: usize;
+    /// Every generated function's name and output length, in the order of
+    /// the functions below.
+    const FUNCTIONS: &'static [(&'static str, usize)];
 
     /// The parameters in use.
     fn params(&self) -> &Self::Params;
@@ -109,6 +112,11 @@ pub trait Model: Sync {
     fn loads<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// Per payload, the integrands of `[F, M]` at body point r (6).
     fn load_integrands<S: Scalar>(&self, s: &[S], w: &[S], r: &[S], out: &mut [S]);
+
+    /// The function called `name` (one of [`Model::FUNCTIONS`]) at `(s, w)`
+    /// into `out`; `r` is the payload point of `load_integrands` (ignored by
+    /// the others). `false` if there is no such function.
+    fn call<S: Scalar>(&self, name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) -> bool;
 }
 
 /// Where the parts (θ, θ̇, u) of `M`'s state lie in s: NQ entries each for

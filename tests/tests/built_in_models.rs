@@ -573,28 +573,6 @@ fn compiled(d: &Domain) -> Compiled {
         .unwrap_or_else(|e| panic!("{}", e.render(src, d.source.spec_file)))
 }
 
-/// Calls the generated function `name` (point `r` only for `load_integrands`).
-fn emitted<M: Model, S: Scalar>(m: &M, name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) {
-    match name {
-        "dynamics" => m.dynamics(s, w, out),
-        "jac_s" => m.jac_s(s, w, out),
-        "jac_w" => m.jac_w(s, w, out),
-        "hessians" => m.hessians(s, w, out),
-        "mass_matrix" => m.mass_matrix(s, w, out),
-        "bias" => m.bias(s, w, out),
-        "energy" => m.energy(s, w, out),
-        "points" => m.points(s, w, out),
-        "constraints" => m.constraints(s, w, out),
-        "constraint_jac" => m.constraint_jac(s, w, out),
-        "constraint_hessians" => m.constraint_hessians(s, w, out),
-        "measures" => m.measures(s, w, out),
-        "bounds" => m.bounds(s, w, out),
-        "loads" => m.loads(s, w, out),
-        "load_integrands" => m.load_integrands(s, w, r, out),
-        other => panic!("test does not know `{other}`"),
-    }
-}
-
 /// Every function of the tape and of the emitted code at z = (s, w) (and
 /// the payload point r), at the model's parameter values: equal.
 fn compare<M: Model, S: Scalar>(m: &M, c: &Compiled, z: &[S], r: &[S]) {
@@ -603,6 +581,10 @@ fn compare<M: Model, S: Scalar>(m: &M, c: &Compiled, z: &[S], r: &[S]) {
     let params: Vec<S> = (0..c.model.params.len())
         .map(|i| S::from_f64(m.params().get(i)))
         .collect();
+    let listed: Vec<(&str, usize)> = (c.functions.functions.iter())
+        .map(|f| (f.name, f.n_out()))
+        .collect();
+    assert_eq!(M::FUNCTIONS, &listed[..], "Model::FUNCTIONS");
     let mut work = Vec::new();
     for f in &c.functions.functions {
         let mut inputs = [s, w, &params].concat();
@@ -612,7 +594,7 @@ fn compare<M: Model, S: Scalar>(m: &M, c: &Compiled, z: &[S], r: &[S]) {
         let mut interpreted = vec![S::from_f64(0.0); f.n_out()];
         f.tape.eval(&inputs, &mut interpreted, &mut work);
         let mut generated = vec![S::from_f64(0.0); f.n_out()];
-        emitted(m, f.name, s, w, r, &mut generated);
+        assert!(m.call(f.name, s, w, r, &mut generated), "no `{}`", f.name);
         assert_eq!(
             interpreted, generated,
             "`{}` differs between tape and emitted code",
