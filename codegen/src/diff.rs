@@ -25,7 +25,7 @@ pub fn derivative(g: &mut Graph, roots: &[Id], v: u32) -> Vec<Id> {
             Node::Const(_) => zero,
             Node::Var(u) => g.constant(if u == v { 1.0 } else { 0.0 }),
             Node::Add(a, b) => g.sum(dc(a), dc(b)),
-            Node::Sub(a, b) => g.diff(dc(a), dc(b)),
+            Node::Sub(a, b) => g.difference(dc(a), dc(b)),
             Node::Mul(a, b) => {
                 let (da, db) = (dc(a), dc(b));
                 let l = g.prod(da, b);
@@ -35,7 +35,7 @@ pub fn derivative(g: &mut Graph, roots: &[Id], v: u32) -> Vec<Id> {
             Node::Div(a, b) => {
                 let (da, db) = (dc(a), dc(b));
                 let qdb = g.prod(id, db);
-                let num = g.diff(da, qdb);
+                let num = g.difference(da, qdb);
                 g.quot(num, b)
             }
             Node::Neg(a) => g.neg(dc(a)),

@@ -178,7 +178,7 @@ impl Graph {
         match node {
             Node::Const(_) | Node::Var(_) => self.add(node),
             Node::Add(a, b) => self.sum(a, b),
-            Node::Sub(a, b) => self.diff(a, b),
+            Node::Sub(a, b) => self.difference(a, b),
             Node::Mul(a, b) => self.prod(a, b),
             Node::Div(a, b) => self.quot(a, b),
             Node::Neg(a) => self.neg(a),
@@ -213,10 +213,10 @@ impl Graph {
             return a;
         }
         if let Node::Neg(y) = self.node(b) {
-            return self.diff(a, y);
+            return self.difference(a, y);
         }
         if let Node::Neg(x) = self.node(a) {
-            return self.diff(b, x);
+            return self.difference(b, x);
         }
         if a == b {
             let two = self.constant(2.0);
@@ -227,7 +227,7 @@ impl Graph {
     }
 
     /// `a − b`.
-    pub fn diff(&mut self, a: Id, b: Id) -> Id {
+    pub fn difference(&mut self, a: Id, b: Id) -> Id {
         if let (Some(x), Some(y)) = (self.const_value(a), self.const_value(b))
             && let Some(z) = exact::sum(x, -y)
         {
@@ -316,7 +316,7 @@ impl Graph {
         match self.node(a) {
             Node::Const(bits) => self.constant(-f64::from_bits(bits)),
             Node::Neg(x) => x,
-            Node::Sub(x, y) => self.diff(y, x),
+            Node::Sub(x, y) => self.difference(y, x),
             _ => self.add(Node::Neg(a)),
         }
     }
@@ -487,7 +487,7 @@ mod tests {
         let one = g.constant(1.0);
         assert_eq!(g.sum(x, zero), x);
         assert_eq!(g.prod(one, x), x);
-        assert_eq!(g.diff(x, x), zero);
+        assert_eq!(g.difference(x, x), zero);
         let nx = g.neg(x);
         assert_eq!(g.neg(nx), x);
         let sq = g.powi(x, 2);

@@ -80,7 +80,7 @@ pub fn angular_velocity_generic(g: &mut Graph, frame: &Matrix, n: usize) -> Vec<
     let w = value::matmul(g, &st, &sdot);
     let half = g.constant(0.5);
     let mut skew = |i: usize, j: usize| {
-        let d = g.diff(w.at(i, j), w.at(j, i));
+        let d = g.difference(w.at(i, j), w.at(j, i));
         g.prod(half, d)
     };
     vec![skew(2, 1), skew(0, 2), skew(1, 0)]
@@ -110,7 +110,7 @@ pub fn energies(g: &mut Graph, bodies: &[RigidBody], gravity: &[Id], n: usize) -
 
 /// The mass matrix Γ (n×n, row-major) and bias h of `L = ek − ep`.
 pub fn euler_lagrange(g: &mut Graph, ek: Id, ep: Id, n: usize) -> (Vec<Id>, Vec<Id>) {
-    let lagrangian = g.diff(ek, ep);
+    let lagrangian = g.difference(ek, ep);
     let q = vars(Sym::Coord, n);
     let qd = vars(Sym::Velocity, n);
     let momentum = diff::gradient(g, lagrangian, &qd);
@@ -127,7 +127,7 @@ pub fn euler_lagrange(g: &mut Graph, ek: Id, ep: Id, n: usize) -> (Vec<Id>, Vec<
                 })
                 .collect();
             let coriolis = g.sum_all(terms);
-            g.diff(dl_dq[i], coriolis)
+            g.difference(dl_dq[i], coriolis)
         })
         .collect();
     (gamma, h)
@@ -148,7 +148,7 @@ pub fn solve_spd(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
             })
             .collect();
         let s = g.sum_all(terms);
-        d[j] = g.diff(a[j * n + j], s);
+        d[j] = g.difference(a[j * n + j], s);
         for i in j + 1..n {
             let terms: Vec<Id> = (0..j)
                 .map(|k| {
@@ -157,7 +157,7 @@ pub fn solve_spd(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
                 })
                 .collect();
             let s = g.sum_all(terms);
-            let num = g.diff(a[i * n + j], s);
+            let num = g.difference(a[i * n + j], s);
             l[i * n + j] = g.quot(num, d[j]);
         }
     }
@@ -165,14 +165,14 @@ pub fn solve_spd(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
     for i in 0..n {
         for k in 0..i {
             let t = g.prod(l[i * n + k], y[k]);
-            y[i] = g.diff(y[i], t);
+            y[i] = g.difference(y[i], t);
         }
     }
     let mut x: Vec<Id> = (0..n).map(|i| g.quot(y[i], d[i])).collect();
     for i in (0..n).rev() {
         for k in i + 1..n {
             let t = g.prod(l[k * n + i], x[k]);
-            x[i] = g.diff(x[i], t);
+            x[i] = g.difference(x[i], t);
         }
     }
     x

@@ -40,7 +40,11 @@ pub struct Loads {
 
 impl BoxPayload {
     fn volume(&self, g: &mut Graph) -> Id {
-        let sides: Vec<Id> = self.extent.iter().map(|[a, b]| g.diff(*b, *a)).collect();
+        let sides: Vec<Id> = self
+            .extent
+            .iter()
+            .map(|[a, b]| g.difference(*b, *a))
+            .collect();
         let p = g.prod(sides[0], sides[1]);
         g.prod(p, sides[2])
     }
@@ -90,7 +94,7 @@ impl BoxPayload {
             .extent
             .iter()
             .map(|[a, b]| {
-                let l = g.diff(*b, *a);
+                let l = g.difference(*b, *a);
                 g.powi(l, 2)
             })
             .collect();
@@ -138,8 +142,8 @@ impl BoxPayload {
             }
             let [a, b] = self.extent[k];
             let (a3, b3) = (g.powi(a, 3), g.powi(b, 3));
-            let num = g.diff(b3, a3);
-            let len = g.diff(b, a);
+            let num = g.difference(b3, a3);
+            let len = g.difference(b, a);
             let three = g.constant(3.0);
             let den = g.prod(three, len);
             let mean_sq = g.quot(num, den);

@@ -124,7 +124,7 @@ pub fn cross(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
     let mut c = |i: usize, j: usize| {
         let l = g.prod(a[i], b[j]);
         let r = g.prod(a[j], b[i]);
-        g.diff(l, r)
+        g.difference(l, r)
     };
     vec![c(1, 2), c(2, 0), c(0, 1)]
 }
@@ -133,7 +133,13 @@ pub fn cross(g: &mut Graph, a: &[Id], b: &[Id]) -> Vec<Id> {
 pub fn combine(g: &mut Graph, a: &[Id], b: &[Id], subtract: bool) -> Vec<Id> {
     a.iter()
         .zip(b)
-        .map(|(&x, &y)| if subtract { g.diff(x, y) } else { g.sum(x, y) })
+        .map(|(&x, &y)| {
+            if subtract {
+                g.difference(x, y)
+            } else {
+                g.sum(x, y)
+            }
+        })
         .collect()
 }
 

@@ -114,7 +114,7 @@ fn build(g: &mut Graph, e: &Expr) -> Id {
         }
         Sub(a, b) => {
             let (a, b) = (build(g, a), build(g, b));
-            g.diff(a, b)
+            g.difference(a, b)
         }
         Mul(a, b) => {
             let (a, b) = (build(g, a), build(g, b));

@@ -190,9 +190,11 @@ impl Lowerer {
             (BinOp::Add(_) | BinOp::Sub(_), l, r) => {
                 let sub = matches!(b.op, BinOp::Sub(_));
                 match (l, r) {
-                    (Value::Scalar(x), Value::Scalar(y)) => {
-                        Ok(Value::Scalar(if sub { g.diff(x, y) } else { g.sum(x, y) }))
-                    }
+                    (Value::Scalar(x), Value::Scalar(y)) => Ok(Value::Scalar(if sub {
+                        g.difference(x, y)
+                    } else {
+                        g.sum(x, y)
+                    })),
                     (Value::Vector(x), Value::Vector(y)) if x.len() == y.len() => {
                         Ok(Value::Vector(value::combine(g, &x, &y, sub)))
                     }

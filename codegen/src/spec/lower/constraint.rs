@@ -38,13 +38,13 @@ impl Lowerer {
         let name = c.name.to_string();
         let pieces = (0..1usize << terms.len())
             .map(|signs| {
-                let mut v = g.diff(smooth, bound);
+                let mut v = g.difference(smooth, bound);
                 let mut label = String::new();
                 for (k, &(w, a)) in terms.iter().enumerate() {
                     let wa = g.prod(w, a);
                     let negative = signs >> (terms.len() - 1 - k) & 1 == 1;
                     v = if negative {
-                        g.diff(v, wa)
+                        g.difference(v, wa)
                     } else {
                         g.sum(v, wa)
                     };
