@@ -112,28 +112,37 @@ fn the_hard_optimum_is_the_soft_one_where_the_rows_hold() {
     assert!(excess < 1e-9 && miss < 1e-9, "slacks {excess}, {miss}");
 }
 
-/// The soft problem's rows and variables: its slacks are last, after T.
+/// The soft problem's variables: s₀ fixed, the interior nodes free (their
+/// bounds are rows), s_N within its bounds but not fixed (the target is
+/// soft), the slacks after T, nonnegative, each costing ρ.
 #[test]
-fn slacks_follow_t() {
+fn soft_variables_and_their_bounds() {
+    type Nlp2<'m> = MultipleShooting<'m, DoubleIntegrator>;
     let mut m = DoubleIntegrator::default();
     let scenario = Scenario::load(common::workspace_file("models/double_integrator.toml")).unwrap();
     let spec = scenario.resolve(&mut m).unwrap();
-    let soft = MultipleShooting::new(&m, spec).soften(PENALTY);
+    let (n, bounds) = (spec.pieces, spec.state_bounds());
+    let mut soft = MultipleShooting::new(&m, spec.clone()).soften(PENALTY);
     let (mut lb, mut ub) = (vec![0.0; soft.n_vars()], vec![0.0; soft.n_vars()]);
     soft.bounds(&mut lb, &mut ub);
+    let node = |k: usize| Nlp2::s(k)..Nlp2::s(k) + 2;
+    for (i, value) in node(0).zip(&spec.initial) {
+        assert_eq!((lb[i], ub[i]), (value.unwrap(), value.unwrap()));
+    }
+    for k in 1..n {
+        assert!(node(k).all(|i| lb[i] == f64::NEG_INFINITY && ub[i] == f64::INFINITY));
+    }
+    for (i, &(lo, hi)) in node(n).zip(&bounds) {
+        assert_eq!((lb[i], ub[i]), (lo, hi));
+    }
     let slacks = soft.t() + 1..soft.n_vars();
     assert!(!slacks.is_empty());
-    assert!(
-        slacks
-            .clone()
-            .all(|i| lb[i] == 0.0 && ub[i] == f64::INFINITY)
-    );
+    assert!((slacks.clone()).all(|i| lb[i] == 0.0 && ub[i] == f64::INFINITY));
     let mut x = vec![0.0; soft.n_vars()];
     soft.initial_guess(&mut x);
     x[slacks.start] = 0.25;
     let mut grad = vec![0.0; soft.n_vars()];
-    let mut nlp = soft;
-    let phi = nlp.objective(&x, &mut grad);
-    assert_eq!(phi, x[nlp.t()] + PENALTY * 0.25);
+    let phi = soft.objective(&x, &mut grad);
+    assert_eq!(phi, x[soft.t()] + PENALTY * 0.25);
     assert!(slacks.clone().all(|i| grad[i] == PENALTY));
 }

@@ -254,8 +254,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         for k in 0..=sp.pieces {
             let s = Self::s(k);
             let sample = backoffs.map(|b| &b.states[k * sp.steps_per_piece]);
-            // Soft interior nodes hold their bounds as rows.
-            let as_rows = self.soft.is_some() && self.node_rows(k) > 0;
+            // Soft interior nodes hold their bounds as rows (node N has none).
+            let as_rows = self.soft.is_some() && k < sp.pieces && self.node_rows(k) > 0;
             for (i, &b) in state.iter().enumerate() {
                 (lb[s + i], ub[s + i]) = if as_rows {
                     (f64::NEG_INFINITY, f64::INFINITY)
