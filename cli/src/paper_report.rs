@@ -7,6 +7,7 @@ use crate::report::{pretty, write};
 use pulldown_cmark::{Event, Parser, Tag, TagEnd, html};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use vitrum::closed_loop::Summary;
 
 /// The paper's numbers (its Section V and Figs. 3, 4).
 const PAPER_NOMINAL_T: f64 = 0.2135;
@@ -147,17 +148,51 @@ fn markdown(study: &CaseStudy) -> String {
         if let Some(c) = of(kind) {
             writeln!(
                 out,
-                "| {} under noise | never breaks the glass | {} of {} runs violate a constraint, {} leave their tube (max σ/τ = {:.3}) | Reproduced: every law applied is that of a tube that contains every trajectory for every w(t) ∈ W. |",
+                "| {} under noise | never breaks the glass | {} of {} runs violate a constraint, {} leave their tube (max σ/τ = {:.3}) | {} |",
                 label(kind),
                 c.summary.violating_runs,
                 c.summary.runs,
                 c.summary.tube_escapes,
-                c.summary.max_measure_ratio
+                c.summary.max_measure_ratio,
+                robust_verdict(&c.summary)
             )
             .unwrap();
         }
     }
     out
+}
+
+/// What a robust campaign shows: the claim holds only if no run violates a
+/// constraint or leaves its tube.
+fn robust_verdict(s: &Summary) -> String {
+    if s.violating_runs == 0 && s.tube_escapes == 0 {
+        return "Reproduced: every law applied is that of a tube that contains every trajectory for every w(t) ∈ W.".into();
+    }
+    let kinds = [
+        ("the strain", s.piece_violating_runs),
+        ("θ", s.theta_violating_runs),
+        ("θ̇", s.theta_dot_violating_runs),
+        ("u", s.torque_violating_runs),
+        ("v", s.input_violating_runs),
+    ];
+    let violated: Vec<String> = (kinds.iter())
+        .filter(|(_, n)| *n > 0)
+        .map(|(what, n)| format!("{what} in {n}"))
+        .collect();
+    let glass = if s.piece_violating_runs == 0 {
+        "The glass never breaks, but"
+    } else {
+        "Not reproduced:"
+    };
+    format!(
+        "{glass} runs violate {} and {} leave their tube. A tube holds its constraints at its RK4 samples only; between them the state can cross a bound (docs/closed_loop.md).",
+        if violated.is_empty() {
+            "nothing".into()
+        } else {
+            violated.join(", ")
+        },
+        s.tube_escapes
+    )
 }
 
 fn label(kind: ControllerKind) -> &'static str {
@@ -199,4 +234,25 @@ fn html_page(markdown: &str, dir: &Path) -> Result<String, String> {
          svg {{ max-width: 100%; height: auto; }}\n\
          </style>\n</head>\n<body>\n{body}</body>\n</html>\n"
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_robust_verdict_follows_the_counts() {
+        let mut s = Summary::of(&[]);
+        assert!(robust_verdict(&s).starts_with("Reproduced"));
+        (s.violating_runs, s.theta_violating_runs) = (1, 1);
+        let verdict = robust_verdict(&s);
+        assert!(
+            verdict.starts_with("The glass never breaks, but runs violate θ in 1 and 0 leave"),
+            "{verdict}"
+        );
+        s.piece_violating_runs = 1;
+        assert!(
+            robust_verdict(&s).starts_with("Not reproduced: runs violate the strain in 1, θ in 1")
+        );
+    }
 }
