@@ -48,8 +48,11 @@ pub struct NominalMpc<'m, M: Model> {
     pub soft_penalty: Option<f64>,
 }
 
-/// The default [`NominalMpc::soft_penalty`]: far above the multipliers of
-/// the case study's rows, in seconds per unit of a row.
+/// The default [`NominalMpc::soft_penalty`], in seconds per unit of a row:
+/// above the multipliers of the case study's optimum, so that its hard
+/// optimum is the soft one (`tests/tests/soft_rows.rs`). A 100× larger ρ
+/// on the target alone made the re-solves under noise slower and fewer
+/// (bench/README.md).
 pub const SOFT_PENALTY: f64 = 100.0;
 
 // Not derived: that would ask `M: Clone`, and the model is borrowed.
