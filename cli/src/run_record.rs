@@ -30,7 +30,8 @@ pub struct RunRecord {
     replans: usize,
     failed_replans: usize,
     solve_seconds: Vec<Float>,
-    /// Why each re-plan that made no plan kept the old one.
+    /// Why each re-plan that made no plan kept the old one, and what each
+    /// used one reported (a soft plan's excess and miss).
     messages: Vec<String>,
     error: Option<String>,
 }

@@ -44,6 +44,21 @@ fn both_nlps(m: &M, spec: OcpSpec) -> [MultipleShooting<'_, M>; 2] {
     ]
 }
 
+/// The NLPs whose Jacobians are checked: [`both_nlps`], and soft rows with
+/// the path constraints at the nodes only and off (the rows these add, node
+/// bounds and target, are linear: their Hessians are [`both_nlps`]').
+fn checked_nlps(m: &M, spec: OcpSpec) -> Vec<MultipleShooting<'_, M>> {
+    let soft_with = |path_constraints| {
+        let spec = OcpSpec {
+            path_constraints,
+            ..spec.clone()
+        };
+        MultipleShooting::new(m, spec).soften(10.0)
+    };
+    let more = [PathConstraints::Nodes, PathConstraints::Off].map(soft_with);
+    both_nlps(m, spec.clone()).into_iter().chain(more).collect()
+}
+
 /// A random point: node states within the bounds, |v| ≤ 20, T in
 /// [0.08, 0.16], so that an RK4 step lasts 8–16 ms, as in the case study,
 /// and slacks (if any) in [0, 0.1].
@@ -145,7 +160,7 @@ fn jacobian_matches_central_differences_of_the_constraints() {
     let mut m = M::default();
     let spec = spec(&mut m);
     let mut r = rng(60);
-    for mut nlp in both_nlps(&m, spec) {
+    for mut nlp in checked_nlps(&m, spec) {
         let (rows, n) = (nlp.n_eq() + nlp.n_ineq(), nlp.n_vars());
         for _ in 0..3 {
             let x = random_x(&nlp, &mut r);

@@ -2,7 +2,8 @@
 //!
 //! The plan has N pieces of equal length T/N. At the start of piece k the
 //! OCP is solved again from the measured state, on the N − k pieces left
-//! (T free, the same target and constraints; [`super::replan`]). Between
+//! (T free, the same target and constraints, soft as below;
+//! [`super::replan`]). Between
 //! re-plans the plan's v is applied open loop. A re-solve that makes no
 //! plan keeps the old one and the decision says why; with fewer pieces
 //! than [`NominalMpc::min_pieces`] left (too few controls to meet the
@@ -43,16 +44,16 @@ pub struct NominalMpc<'m, M: Model> {
     /// The settings of the re-solves.
     pub settings: SqpSettings,
     /// The penalty ρ of the re-solves' soft rows per unit of a row (a
-    /// fraction of its bound), [`MultipleShooting::soften`]
-    /// (`None`: hard rows).
+    /// fraction of its bound), [`MultipleShooting::soften`] (`None`, or a ρ
+    /// that is not positive: hard rows).
     pub soft_penalty: Option<f64>,
 }
 
 /// The default [`NominalMpc::soft_penalty`], in seconds per unit of a row:
 /// above the multipliers of the case study's optimum, so that its hard
-/// optimum is the soft one (`tests/tests/soft_rows.rs`). A 100× larger ρ
-/// on the target alone made the re-solves under noise slower and fewer
-/// (bench/README.md).
+/// optimum is the soft one (`tests/tests/soft_rows.rs`), and not much
+/// larger: a large ρ on the target makes about as few plans under noise as
+/// hard rows (bench/README.md, "Re-plans under noise").
 pub const SOFT_PENALTY: f64 = 100.0;
 
 // Not derived: that would ask `M: Clone`, and the model is borrowed.
@@ -124,7 +125,8 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
         if due && left >= self.min_pieces {
             let tail = self.plan.tail_spec(&self.spec, self.next, s, None);
             let (model, settings) = (self.model, &self.settings);
-            let (plan, next, soft) = (&self.plan, self.next, self.soft_penalty);
+            let soft = self.soft_penalty.filter(|rho| *rho > 0.0);
+            let (plan, next) = (&self.plan, self.next);
             let mut slacks = (0.0, 0.0);
             let replanned = timed(&mut decision, t, || {
                 let (status, (plan, largest)) =

@@ -2,12 +2,12 @@
 //! tightened by a tube's backoffs, solved again from a measured state on
 //! the pieces a plan has left, warm-started at the plan's tail.
 //!
-//! The re-solve starts from the tail's nodes and controls, without
-//! multipliers: under noise the old plan's multipliers, carried over and
-//! scaled, make the first exact Hessian a poor model of the new problem
-//! (bench/README.md, "Re-plans under noise"), while the first QP's
-//! quasi-Newton Hessian takes a short step to the new problem's feasible
-//! set, whose multipliers then give the exact Hessian.
+//! The re-solve starts from the tail's nodes and controls without
+//! multipliers. Its first QP has the quasi-Newton Hessian, whose short step
+//! lands near the new problem's feasible set; that QP's multipliers then
+//! give the exact Hessian. The old plan's multipliers, made for another
+//! state, would give a poor first model of the new problem under noise
+//! (bench/README.md, "Re-plans under noise").
 //!
 //! A re-solve runs at most [`REPLAN_ITERATIONS`] SQP iterations, with the
 //! feasibility tolerance [`FEASIBLE_VIOLATION`] ([`replan_settings`]). Its

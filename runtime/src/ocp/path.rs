@@ -2,9 +2,10 @@
 //!
 //! At a shooting node the rows are the model's smooth constraint pieces
 //! `c(s)/β ≤ 0` (β = the constraint's bound, for scaling); the node's θ, θ̇
-//! and u are variables, and their bounds are variable bounds. After an inner
-//! RK4 step the state `x_j(s_k, v_k, T)` is no variable, so its bounds are
-//! rows too: for each finite side of a bound `[lo, hi]` of a component xᵢ,
+//! and u are variables, and their bounds are variable bounds (rows too with
+//! soft rows, `MultipleShooting::soften`). After an inner RK4 step the state
+//! `x_j(s_k, v_k, T)` is no variable, so its bounds are rows too: for each
+//! finite side of a bound `[lo, hi]` of a component xᵢ,
 //!
 //! ```text
 //! (xᵢ − hi)/w ≤ 0,   (lo − xᵢ)/w ≤ 0,   w = hi − lo (1 for a one-sided bound),
@@ -18,7 +19,7 @@ use super::problem::OcpSpec;
 use crate::Model;
 use crate::rk4::n_params;
 
-/// One bound row after an inner step: `slope · (x[state] − bound) ≤ 0`.
+/// One bound row: `slope · (x[state] − bound) ≤ 0`.
 #[derive(Clone, Copy, Debug)]
 struct BoundRow {
     state: usize,
@@ -30,7 +31,7 @@ struct BoundRow {
 pub(super) struct PathRows {
     /// 1/β for each constraint piece.
     piece_scale: Vec<f64>,
-    /// The state bounds imposed after inner steps.
+    /// The state bounds imposed as rows.
     bound_rows: Vec<BoundRow>,
     /// Buffers of the model's constraint functions.
     c: Vec<f64>,
@@ -96,18 +97,19 @@ impl PathRows {
         }
     }
 
-    /// Rows at a node: the constraint pieces.
+    /// Rows at a node with hard rows: the constraint pieces.
     pub(super) fn at_node(&self) -> usize {
         self.piece_scale.len()
     }
 
-    /// Rows after an inner step: the constraint pieces, then the bounds.
+    /// Rows with the bounds (after an inner step, or at a soft node): the
+    /// constraint pieces, then the bounds.
     pub(super) fn at_step(&self) -> usize {
         self.piece_scale.len() + self.bound_rows.len()
     }
 
-    /// The row values at state `x`, at a node (`step` false) or after an
-    /// inner step, into `out` (`at_node()` or `at_step()` entries), with
+    /// The row values at state `x`, the pieces only (`step` false) or with
+    /// the bounds, into `out` (`at_node()` or `at_step()` entries), with
     /// the sample's backoffs `(pieces, states)` if given (see
     /// [`Backoffs`](super::Backoffs)).
     pub(super) fn values<M: Model>(

@@ -23,10 +23,10 @@
 //! its bound, 1 if none). The objective becomes `T + ρ Σ σ`, the exact ℓ₁
 //! penalty: for ρ above the sum of a slack's row multipliers, a problem
 //! whose rows can hold has the hard optimum. Where they cannot, ρ weighs
-//! path excess, target error and T against each other. The linearised
-//! problems stay consistent (σ absorbs any row, the interior nodes are
-//! free), so the SQP seldom needs elastic QPs or restoration. Slacks come
-//! after T, the target's rows after the path rows.
+//! path excess, target error and T against each other. Only the defects
+//! and the bounds of v, T and s_N stay hard, so the linearised problems are
+//! seldom inconsistent and the SQP seldom needs elastic QPs or restoration.
+//! Slacks come after T, the target's rows after the path rows.
 
 use super::path::PathRows;
 use super::problem::{Guess, OcpSpec, PathConstraints};
@@ -194,9 +194,11 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
         self
     }
 
-    /// The largest slacks of a point x (0 with hard rows), as fractions of
-    /// their bounds' widths: `(path, target)`, by how much the plan exceeds
-    /// its worst path row and misses the target.
+    /// The largest slacks of a point x (0 with hard rows): `(path, target)`,
+    /// by how much the plan exceeds its worst path row (a fraction of the
+    /// row's bound, as the row: β for a piece, the width for a state bound)
+    /// and misses the target (a fraction of the component's bound width,
+    /// absolute where it has none).
     pub fn largest_slacks(&self, x: &[f64]) -> (f64, f64) {
         let largest = |s: &[f64]| s.iter().fold(0.0_f64, |m, &s| m.max(s));
         let target = self.target_slack(0);
