@@ -15,7 +15,7 @@ use vitrum::Model;
 use vitrum::rk4::{PieceOde, Rk4, Rk4Work, Trace};
 use vitrum::tube::ode::{TubeLayout, TubeOde};
 use vitrum::tube::packed::{pack, packed_len};
-use vitrum::tube::tightening::Tightening;
+use vitrum::tube::tightening::{RowMargins, Tightening};
 use vitrum_models::YoubotGlass;
 
 vitrum::model! {
@@ -222,7 +222,10 @@ fn tightening<'m, M: Model>(m: &'m M, c: &Case) -> Tightening<'m, M> {
     state[M::NQ + 1] = (f64::NEG_INFINITY, f64::INFINITY);
     let scale = vec![1.0 / 45e3; M::CONSTRAINTS.len()];
     let mut t = Tightening::new(m, &c.d, &input, &state, &scale);
-    t.set_omega(&vec![100.0; M::CONSTRAINTS.len()]);
+    t.set_margins(&RowMargins {
+        pieces: vec![100.0; M::CONSTRAINTS.len()],
+        states: vec![1e-3; M::NS],
+    });
     t
 }
 

@@ -71,7 +71,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();
     let scale = vec![1.0 / 45e3; YoubotGlass::CONSTRAINTS.len()];
     let mut nlp = TubeShooting::new(&m, spec, &scale);
-    nlp.set_omega(&tube);
+    nlp.set_omega(&tube, &law);
     nlp.warm_start(&tube, &law, 0.008);
     let nv = nlp.n_vars();
     let mut x = vec![0.0; nv];

@@ -7,6 +7,7 @@
 //! ([`ode`]) with a bound Ω on the linearisation remainder ([`bounder`]:
 //! `Ω_n`, `Ω_c`) and the inputs stay within their bounds.
 
+pub mod between;
 pub mod bounder;
 pub mod lqr;
 pub mod multistart;

@@ -51,6 +51,8 @@ pub struct Tube {
     pub lambda: Vec<f64>,
     /// Per step: κ.
     pub kappa: Vec<f64>,
+    /// `Q_w` (NW × NW) of the disturbance it contains.
+    pub disturbance: Vec<f64>,
     /// The largest, over the steps, of [`containment`] of the corrected
     /// end of a step in the predicted one that its Ω was computed on: ≤ 1
     /// means every Ω holds for the tube it produced.
@@ -114,6 +116,7 @@ pub fn propagate<M: Model>(
         omega_c: Vec::new(),
         lambda: Vec::new(),
         kappa: Vec::new(),
+        disturbance: settings.disturbance.clone(),
         containment: 0.0,
     };
     let mut p = vec![0.0; l.np()];

@@ -95,7 +95,7 @@ pub fn refine<M: Model>(
         margin: refine.margin,
     };
     let mut nlp = TubeShooting::new(model, robust, &piece_scales(model));
-    nlp.set_omega(tube);
+    nlp.set_omega(tube, &start.law);
     nlp.warm_start(tube, &start.law, start.nominal.time);
     let mut iterations = Vec::new();
     let mut best: Option<Refined> = None;
@@ -122,7 +122,7 @@ pub fn refine<M: Model>(
         let passes = verdict.is_some_and(|v| v.passes());
         let converged = result.status == SqpStatus::Solved;
         if let Some(tube) = &tube {
-            nlp.set_omega(tube);
+            nlp.set_omega(tube, &law);
             nlp.set_guess(&result.x);
         }
         let refined = Refined {

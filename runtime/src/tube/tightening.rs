@@ -10,6 +10,9 @@
 //!   `c(q) + √(∇c(q)ᵀ Q ∇c(q)) + Ω_c ≤ 0`, the linear part's support plus
 //!   the bound Ω_c of the linearisation remainder (data, from the bounder).
 //!
+//! State and piece rows also add their rise between the samples (data,
+//! [`super::between`]), so that a row held at the samples holds between them.
+//!
 //! Each row is scaled to O(1) (by the half-width of a bound, by the
 //! constraint's own bound for a piece). Values, gradients and Hessians over
 //! `(x, p)` are exact; the Hessian of `√(∇cᵀQ∇c)` needs third derivatives of
@@ -35,11 +38,11 @@ pub enum TubeRow {
     InputUpper(usize),
     /// `lo ≤ v_ref,i − σᵢ`.
     InputLower(usize),
-    /// `qⱼ + dⱼ√Q̃ⱼⱼ ≤ hi`.
+    /// `qⱼ + dⱼ√Q̃ⱼⱼ + rise ≤ hi`.
     StateUpper(usize),
-    /// `lo ≤ qⱼ − dⱼ√Q̃ⱼⱼ`.
+    /// `lo ≤ qⱼ − dⱼ√Q̃ⱼⱼ − rise`.
     StateLower(usize),
-    /// Constraint piece c: `c(q) + √(∇cᵀQ∇c) + Ω_c ≤ 0`.
+    /// Constraint piece c: `c(q) + √(∇cᵀQ∇c) + Ω_c + rise ≤ 0`.
     Piece(usize),
 }
 
@@ -52,8 +55,28 @@ pub struct Tightening<'m, M: Model> {
     input: Vec<(f64, f64)>,
     state: Vec<(f64, f64)>,
     piece_scale: Vec<f64>,
-    /// Ω_c of the current step, per piece.
-    omega_c: Vec<f64>,
+    /// The data rows add at the current sample.
+    margins: RowMargins,
+}
+
+/// What the state and piece rows add at one sample, in their units: per
+/// piece Ω_c and its rise, per state its rise.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowMargins {
+    /// Per constraint piece.
+    pub pieces: Vec<f64>,
+    /// Per state.
+    pub states: Vec<f64>,
+}
+
+impl RowMargins {
+    /// No margins for model `M`.
+    pub fn zero<M: Model>() -> Self {
+        RowMargins {
+            pieces: vec![0.0; M::CONSTRAINTS.len()],
+            states: vec![0.0; M::NS],
+        }
+    }
 }
 
 impl<'m, M: Model> Tightening<'m, M> {
@@ -94,7 +117,7 @@ impl<'m, M: Model> Tightening<'m, M> {
             input: input.to_vec(),
             state: state.to_vec(),
             piece_scale: piece_scale.to_vec(),
-            omega_c: vec![0.0; M::CONSTRAINTS.len()],
+            margins: RowMargins::zero::<M>(),
         }
     }
 
@@ -118,9 +141,9 @@ impl<'m, M: Model> Tightening<'m, M> {
         self.input_rows().end..self.rows.len()
     }
 
-    /// Sets Ω_c (one per piece, unscaled) used from now on.
-    pub fn set_omega(&mut self, omega_c: &[f64]) {
-        self.omega_c.copy_from_slice(omega_c);
+    /// Sets the margins used from now on.
+    pub fn set_margins(&mut self, margins: &RowMargins) {
+        self.margins.clone_from(margins);
     }
 
     /// Values of the rows `range` at (x, p) into `out`; with `grad`, also
@@ -179,10 +202,11 @@ impl<'m, M: Model> Tightening<'m, M> {
                         g[j] = sign / w;
                         g[jj] = self.d[j] / (2.0 * root) / w;
                     }
+                    let spread = self.d[j] * root + self.margins.states[j];
                     if upper {
-                        (x[j] + self.d[j] * root - hi) / w
+                        (x[j] + spread - hi) / w
                     } else {
-                        (lo - x[j] + self.d[j] * root) / w
+                        (lo - x[j] + spread) / w
                     }
                 }
                 TubeRow::Piece(c) => {
@@ -193,7 +217,7 @@ impl<'m, M: Model> Tightening<'m, M> {
                             g[k] = v * b;
                         }
                     }
-                    (pc.value + self.omega_c[c]) * b
+                    (pc.value + self.margins.pieces[c]) * b
                 }
             };
         }

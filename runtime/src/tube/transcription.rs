@@ -14,8 +14,9 @@
 //! P_k) also at the piece's end; the state rows at X_N. `X₀ = (s₀, ε D⁻²)`
 //! and `q_N = s_T` are fixed by their bounds.
 //!
-//! Ω_n (per integrator step) and Ω_c (per sample) are data: set them with
-//! [`TubeShooting::set_omega`] from a tube ([`super::propagate`]).
+//! Ω_n (per integrator step), Ω_c and the rows' rises between samples
+//! (per sample) are data: set them with [`TubeShooting::set_omega`] from a
+//! tube ([`super::propagate`]) and its law.
 //! Element k of the Lagrangian is `(X_k, P_k, T)` with piece k's defect and
 //! rows; a last element `(X_N, U)` holds the terminal rows.
 //!
@@ -23,10 +24,11 @@
 //! implementation, whose methods must agree on this variable and row
 //! layout.)
 
+use super::between::rise;
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, packed_index, packed_len, packed_pairs};
 use super::propagate::{FeedbackPiece, Tube};
-use super::tightening::Tightening;
+use super::tightening::{RowMargins, Tightening};
 use crate::Model;
 use crate::nlp::{Element, Nlp};
 use crate::ocp::{Bound, OcpSpec};
@@ -57,6 +59,7 @@ pub struct RobustSpec {
 
 /// The multiple-shooting NLP of a model and a robust OCP.
 pub struct TubeShooting<'m, M: Model> {
+    model: &'m M,
     spec: RobustSpec,
     layout: TubeLayout,
     d: Vec<f64>,
@@ -64,11 +67,11 @@ pub struct TubeShooting<'m, M: Model> {
     tight: Tightening<'m, M>,
     rk4: Rk4,
     work: Rk4Work,
-    /// Ω_n per piece and step; Ω_c per piece and sample (0..=steps), and
-    /// at the final node.
+    /// Ω_n per piece and step; the rows' margins per piece and sample
+    /// (0..=steps), and at the final node.
     omega_n: Vec<Vec<Vec<f64>>>,
-    omega_c: Vec<Vec<Vec<f64>>>,
-    omega_c_final: Vec<f64>,
+    margins: Vec<Vec<RowMargins>>,
+    final_margins: RowMargins,
     traces: Vec<Trace>,
     traced_x: Vec<f64>,
     guess: Option<Vec<f64>>,
@@ -90,15 +93,16 @@ impl<'m, M: Model> TubeShooting<'m, M> {
             h: 1.0 / (sp.pieces * steps) as f64,
         };
         let zero_n = vec![vec![vec![0.0; n * n]; steps]; sp.pieces];
-        let zero_c = vec![vec![vec![0.0; M::CONSTRAINTS.len()]; steps + 1]; sp.pieces];
+        let zero_margins = vec![vec![RowMargins::zero::<M>(); steps + 1]; sp.pieces];
         TubeShooting {
+            model,
             ode: TubeOde::new(model, &spec.disturbance, &d),
             tight,
             rk4,
             work: Rk4Work::with_dims(layout.nx(), layout.np()),
             omega_n: zero_n,
-            omega_c: zero_c,
-            omega_c_final: vec![0.0; M::CONSTRAINTS.len()],
+            margins: zero_margins,
+            final_margins: RowMargins::zero::<M>(),
             traces: vec![Trace::default(); sp.pieces],
             traced_x: Vec::new(),
             guess: None,
@@ -156,22 +160,31 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         self.steps() * r + r_in
     }
 
-    /// Sets Ω from `tube` (sampled after every integrator step of every
-    /// piece, as [`super::propagate::propagate`] returns it).
-    pub fn set_omega(&mut self, tube: &Tube) {
+    /// Sets Ω and the rows' rises from `tube`, the tube of `law` (sampled
+    /// after every integrator step of every piece, as
+    /// [`super::propagate::propagate`] returns it).
+    pub fn set_omega(&mut self, tube: &Tube, law: &[FeedbackPiece]) {
         let (n, steps) = (self.layout.ns, self.steps());
         assert_eq!(tube.omega_n.len(), self.pieces() * steps, "one Ω per step");
+        let rise = rise(self.model, &self.spec.nominal, tube, law);
+        let margins = |sample: usize| {
+            let step = sample.min(tube.omega_c.len() - 1);
+            RowMargins {
+                pieces: (tube.omega_c[step].iter().zip(&rise.pieces[sample]))
+                    .map(|(omega, rise)| omega + rise)
+                    .collect(),
+                states: rise.states[sample].clone(),
+            }
+        };
         for k in 0..self.pieces() {
             for j in 0..steps {
                 self.omega_n[k][j].copy_from_slice(&tube.omega_n[k * steps + j][..n * n]);
             }
             for j in 0..=steps {
-                let step = (k * steps + j).min(tube.omega_c.len() - 1);
-                self.omega_c[k][j].clone_from(&tube.omega_c[step]);
+                self.margins[k][j] = margins(k * steps + j);
             }
         }
-        self.omega_c_final
-            .clone_from(tube.omega_c.last().expect("a tube with steps"));
+        self.final_margins = margins(self.pieces() * steps);
     }
 
     /// Starts the solver from `tube` under `law` with final time `time`.
@@ -404,7 +417,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         for k in 0..self.pieces() {
             let (xk, pk) = (&x[self.x(k)..self.x(k) + nx], &x[self.p(k)..self.p(k) + np]);
             // Node rows (step 0), straight from (X_k, P_k).
-            self.tight.set_omega(&self.omega_c[k][0]);
+            self.tight.set_margins(&self.margins[k][0]);
             let row0 = n_eq + self.sample_row(k, 0);
             self.tight.evaluate(
                 0..r,
@@ -420,7 +433,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
             }
             self.ode.set_omega_steps(&self.omega_n[k]);
             let first = self.sample_row(k, 0);
-            let (tight, omega_c) = (&mut self.tight, &self.omega_c[k]);
+            let (tight, margins) = (&mut self.tight, &self.margins[k]);
             let jac_ref = &mut jacobian;
             let rk4 = self.rk4;
             rk4.integrate(
@@ -433,7 +446,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
                 &mut self.work,
                 |j, xj, sj| {
                     let count = if j == steps { r_in } else { r };
-                    tight.set_omega(&omega_c[j]);
+                    tight.set_margins(&margins[j]);
                     let row = n_eq + first + j * r;
                     tight.evaluate(
                         0..count,
@@ -503,7 +516,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         let ns_rows = srows.len();
         let first = n_eq + self.pieces() * self.piece_rows();
         let zero_p = vec![0.0; np];
-        self.tight.set_omega(&self.omega_c_final);
+        self.tight.set_margins(&self.final_margins);
         self.tight.evaluate(
             srows,
             &x[xn..xn + nx],

@@ -8,7 +8,7 @@
 //! ([`super::propagate`]'s predictor–corrector), and the law passes when
 //! - `check ≤` [`CHECK_TOLERANCE`]: every path constraint tightened by that
 //!   tube holds at every sample (at the tube's centres, under the law's
-//!   `v_ref`);
+//!   `v_ref`) and, with its rise ([`super::between`]), between them;
 //! - `terminal ≤ 1`: `Q(T) ⪯ Q_T`;
 //! - `containment ≤ 1`: every step's tube lies inside the one its Ω was
 //!   computed on.

@@ -4,7 +4,8 @@
 //! backoffs, the time-varying LQR gains along it ([`super::lqr`]), the tube
 //! of that law ([`super::propagate`], λ and κ by the trace rule), and the
 //! backoffs that tube needs at every sample: `√(∇cᵀQ∇c) + Ω_c` for a
-//! piece, `√Qᵢᵢ` for a state bound, `max √(KᵢQKᵢᵀ)` over a piece for an
+//! piece, `√Qᵢᵢ` for a state bound (each plus its rise between the
+//! samples, [`super::between`]), `max √(KᵢQKᵢᵀ)` over a piece for an
 //! input bound (the rows of (11)–(13) less the nominal values). It stops
 //! when the last optimum meets the constraints tightened by *its own*
 //! tube's backoffs (the *check*, a fraction of each constraint's range;
@@ -23,6 +24,7 @@
 //! smaller — unless the scheme starts from an earlier solution
 //! ([`RobustGuess`]), whose law's tube gives the first backoffs.
 
+use super::between::rise;
 use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
@@ -378,7 +380,8 @@ pub(super) fn tube_of<M: Model>(
     propagate(model, &propagation, s0, &settings.initial_shape, law).map_err(|e| e.to_string())
 }
 
-/// The backoffs the tube needs at every sample.
+/// The backoffs the tube needs at every sample, each row's rise between
+/// the samples ([`rise`]) included.
 pub fn tube_backoffs<M: Model>(
     model: &M,
     spec: &OcpSpec,
@@ -400,6 +403,7 @@ pub fn tube_backoffs<M: Model>(
         v.max(0.0).sqrt()
     };
     let last_step = tube.omega_c.len() - 1;
+    let rise = rise(model, spec, tube, law);
     let mut pieces = Vec::with_capacity(tube.q.len());
     let mut states = Vec::with_capacity(tube.q.len());
     for (j, (q, shape)) in tube.q.iter().zip(&tube.shape).enumerate() {
@@ -411,10 +415,14 @@ pub fn tube_backoffs<M: Model>(
         };
         pieces.push(
             (0..nc)
-                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega(i))
+                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega(i) + rise.pieces[j][i])
                 .collect(),
         );
-        states.push((0..ns).map(|i| shape[i * ns + i].max(0.0).sqrt()).collect());
+        states.push(
+            (0..ns)
+                .map(|i| shape[i * ns + i].max(0.0).sqrt() + rise.states[j][i])
+                .collect(),
+        );
     }
     let inputs = law
         .iter()
