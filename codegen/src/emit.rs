@@ -55,6 +55,18 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
         .flat_map(|(i, c)| c.pieces.iter().map(move |_| i.to_string()))
         .collect::<Vec<_>>()
         .join(", ");
+    let mut first = 0;
+    let mut negations = Vec::new();
+    for c in &model.constraints {
+        for p in &c.pieces {
+            negations.push(
+                p.negation
+                    .map_or("None".to_string(), |k| format!("Some({})", first + k)),
+            );
+        }
+        first += c.pieces.len();
+    }
+    let negations = negations.join(", ");
     let payloads = names(model.payloads.iter().map(|p| p.name.as_str()).collect());
     let rows = fns
         .hessian_rows
@@ -82,6 +94,10 @@ pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) 
     let _ = writeln!(
         w,
         "    const PIECE_MEASURES: &'static [usize] = &[{piece_measures}];"
+    );
+    let _ = writeln!(
+        w,
+        "    const PIECE_NEGATIONS: &'static [Option<usize>] = &[{negations}];"
     );
     let _ = writeln!(
         w,

@@ -59,6 +59,11 @@ pub struct Piece {
     pub name: String,
     /// `lhs − rhs` with one sign choice per abs term.
     pub value: Id,
+    /// The index, among its constraint's pieces, of an earlier piece whose
+    /// negation this one is up to a constant (the signs of every abs term
+    /// flipped, the smooth part free of states): both then have the same
+    /// linearisation remainder, negated.
+    pub negation: Option<usize>,
 }
 
 /// A constraint `measure ≤ bound` and its smooth pieces.

@@ -68,6 +68,10 @@ pub trait Model: Sync {
     /// For each constraint piece, the index of its constraint in
     /// [`Model::MEASURES`] (a constraint's pieces are adjacent).
     const PIECE_MEASURES: &'static [usize];
+    /// For each constraint piece, an earlier piece whose negation it is up
+    /// to a constant (an abs-sum's pieces of complementary signs), if any:
+    /// both have the same linearisation remainder, negated.
+    const PIECE_NEGATIONS: &'static [Option<usize>];
     /// Names of the payloads.
     const PAYLOADS: &'static [&'static str];
     /// Points of [`Model::points`].

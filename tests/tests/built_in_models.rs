@@ -470,6 +470,51 @@ fn each_constraint_holds_where_its_pieces_do() {
     each_model(PiecesOfConstraints);
 }
 
+/// Each piece that [`Model::PIECE_NEGATIONS`] calls the negation of an
+/// earlier one is, at 2000 points: the two add up to the same constant
+/// everywhere, and belong to one constraint.
+#[derive(Clone, Copy)]
+struct NegatedPieces;
+
+impl Check for NegatedPieces {
+    fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
+        let np = M::CONSTRAINTS.len();
+        assert_eq!(M::PIECE_NEGATIONS.len(), np, "{}", d.source.name);
+        let pairs: Vec<(usize, usize)> = (M::PIECE_NEGATIONS.iter().enumerate())
+            .filter_map(|(i, j)| j.map(|j| (i, j)))
+            .collect();
+        for &(i, j) in &pairs {
+            assert!(j < i && M::PIECE_MEASURES[i] == M::PIECE_MEASURES[j]);
+        }
+        let mut sums: Vec<Option<f64>> = vec![None; pairs.len()];
+        for z in d.points(15, 2000) {
+            let pieces = at(m, M::constraints, np)(&z);
+            for (&(i, j), sum) in pairs.iter().zip(&mut sums) {
+                let here = pieces[i] + pieces[j];
+                let first = *sum.get_or_insert(here);
+                let scale = pieces[i].abs().max(pieces[j].abs()).max(1.0);
+                assert!(
+                    (here - first).abs() <= 1e-9 * scale,
+                    "{}: {} + {} = {here} at {z:?}, {first} elsewhere",
+                    d.source.name,
+                    M::CONSTRAINTS[i],
+                    M::CONSTRAINTS[j]
+                );
+            }
+        }
+        eprintln!("{}: {} negated pieces of {np}", d.source.name, pairs.len());
+        if d.source.name == "youbot-glass" {
+            // σx and σy are each |a| + |b| ≤ τ: four pieces, two pairs.
+            assert_eq!(pairs.len(), 4, "{pairs:?}");
+        }
+    }
+}
+
+#[test]
+fn pieces_of_complementary_signs_are_negations() {
+    each_model(NegatedPieces);
+}
+
 #[derive(Clone, Copy)]
 struct Enclosures;
 

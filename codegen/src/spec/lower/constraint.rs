@@ -36,6 +36,13 @@ impl Lowerer {
         let all: Vec<Id> = std::iter::once(smooth).chain(abs_terms).collect();
         let measure = g.sum_all(all);
         let name = c.name.to_string();
+        // With a smooth part free of states, the pieces of complementary
+        // signs differ by a constant and a sign.
+        let constant_smooth = self
+            .foreign_symbol(&[smooth], super::dependence::is_parameter)
+            .is_none();
+        let g = &mut self.g;
+        let all_signs = (1usize << terms.len()) - 1;
         let pieces = (0..1usize << terms.len())
             .map(|signs| {
                 let mut v = g.difference(smooth, bound);
@@ -55,7 +62,13 @@ impl Lowerer {
                 } else {
                     format!("{name}[{label}]")
                 };
-                Piece { name, value: v }
+                let complement = all_signs ^ signs;
+                let negation = (constant_smooth && complement < signs).then_some(complement);
+                Piece {
+                    name,
+                    value: v,
+                    negation,
+                }
             })
             .collect();
         if let Some((_, first)) = self.names.get(&name) {

@@ -137,6 +137,7 @@ impl Lowerer {
                     .map(|(p, value)| Piece {
                         name: p.name.clone(),
                         value,
+                        negation: p.negation,
                     })
                     .collect();
                 Constraint {

@@ -22,6 +22,13 @@ pub trait SmoothMap: Sync {
     fn jacobian<S: Scalar>(&self, z: &[S], out: &mut [S]);
     /// `∇²gᵢ(z)` for every component (m blocks of n × n, row-major).
     fn hessians<S: Scalar>(&self, z: &[S], out: &mut [S]);
+    /// An earlier component whose negation component i is, up to a
+    /// constant, if any: their remainders are each other's negation, so
+    /// one search bounds both.
+    fn negation(&self, i: usize) -> Option<usize> {
+        let _ = i;
+        None
+    }
 }
 
 /// The rows `M::HESSIAN_ROWS` of the dynamics `f(s, w)` as a function of
@@ -91,6 +98,10 @@ impl<M: Model> SmoothMap for ConstraintPieces<'_, M> {
 
     fn jacobian<S: Scalar>(&self, s: &[S], out: &mut [S]) {
         self.0.constraint_jac(s, &Self::no_disturbance(), out);
+    }
+
+    fn negation(&self, i: usize) -> Option<usize> {
+        M::PIECE_NEGATIONS[i]
     }
 
     /// The s-block of the generated `∇²_z c` (`z = (s, w)`).

@@ -62,7 +62,11 @@ const HALVINGS: usize = 30;
 /// An ascent stops when a step moves ν by less than this.
 const MIN_MOVE: f64 = 1e-10;
 
-/// `margin × max |rᵢ|` found over the domain for every component of g.
+/// `margin × max |rᵢ|` found over the domain for every component of g; a
+/// component that is the negation of an earlier one
+/// ([`SmoothMap::negation`]) takes that one's bound. (The interval
+/// bounders evaluate every component's Hessian at once, so they gain
+/// nothing from it.)
 pub(super) fn bound_rows<G: SmoothMap>(
     g: &G,
     domain: &Domain,
@@ -73,9 +77,12 @@ pub(super) fn bound_rows<G: SmoothMap>(
     g.hessians(&domain.centre, &mut hessians);
     // Rows in parallel: each has its own seeds, so the bound does not depend
     // on the threads.
-    (0..g.rows())
+    let searched: Vec<f64> = (0..g.rows())
         .into_par_iter()
         .map(|i| {
+            if g.negation(i).is_some() {
+                return 0.0;
+            }
             let mut search = Remainder::new(g, domain);
             let h = DMatrix::from_row_slice(n, n, &hessians[i * n * n..][..n * n]);
             let a = domain.factor.transpose() * h * &domain.factor;
@@ -118,6 +125,9 @@ pub(super) fn bound_rows<G: SmoothMap>(
                 .fold(0.0, f64::max);
             settings.margin * best
         })
+        .collect();
+    (0..g.rows())
+        .map(|i| g.negation(i).map_or(searched[i], |j| searched[j]))
         .collect()
 }
 
