@@ -1,9 +1,9 @@
 //! The closed loop on the case study: the nominal shrinking-horizon MPC
 //! follows its first plan when there is no noise, and under noise in W it
 //! breaks the glass (the strain exceeds τ between re-plans) — the paper's
-//! phenomenon, measured; the robust MPC keeps its bounds in a run that
-//! once crossed one between two samples. The tube law's campaign is in
-//! `tube_invariance.rs`.
+//! phenomenon, measured; the robust MPC keeps its bounds in a run whose
+//! re-plans turn θ₃ at its bound between two samples. The tube law's
+//! campaign is in `tube_invariance.rs`.
 
 mod common;
 
@@ -11,7 +11,7 @@ use vitrum::closed_loop::{ClosedLoop, Noise, NominalMpc, RobustMpc, Summary, cam
 use vitrum::ocp::{NominalSolution, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::SqpStatus;
-use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
+use vitrum::tube::zero_order::ZeroOrderSettings;
 use vitrum_models::YoubotGlass;
 
 /// The case study, with `steps` RK4 steps per piece and SQP to `tolerance`,
@@ -137,20 +137,16 @@ fn the_nominal_mpc_breaks_the_glass_under_noise() {
     assert!(summary.max_measure_ratio > 1.0 && summary.piece_violating_runs == breaking.len());
 }
 
-/// The robust MPC keeps θ₃'s bound in the run where it once crossed it by
-/// 3.05e-4 rad inside its tube (run 194 of `vitrum simulate --controller
-/// robust --runs 200`: the greedy adversary, seed 0): a re-plan's tube rode
-/// θ₃'s lower bound where θ̇₃ turns from −4.2 to +4.7 rad/s within one RK4
-/// step, and its centre dipped between the samples that held the bound.
-/// The rows' rises between the samples ([`vitrum::tube::between`]) keep it.
+/// The robust MPC keeps θ₃'s bound in run 194 of `vitrum simulate
+/// --controller robust --runs 200` (the greedy adversary, seed 0), where a
+/// re-plan's tube rides θ₃'s lower bound while θ̇₃ turns from −4.2 to
+/// +4.7 rad/s within one RK4 step, so that its centre dips between the
+/// samples that hold the bound: the rows' rises between the samples
+/// ([`vitrum::tube::between`]) keep the run inside (without them it
+/// crosses by 3.05e-4 rad, bench/README.md).
 #[test]
-fn the_robust_mpc_holds_its_bounds_between_the_samples_where_a_turn_once_crossed_one() {
-    let mut model = YoubotGlass::default();
-    let scenario =
-        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
-    let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
-    let first = solve_zero_order(&model, &spec, &settings, None, |_| {}).unwrap();
-    assert_eq!(first.status, ZeroOrderStatus::Solved, "{}", first.message);
+fn the_robust_mpc_holds_theta3s_bound_where_its_tubes_turn_between_samples() {
+    let (model, spec, settings, first) = common::case_study_tube();
     let tube = first.tube.as_ref().unwrap();
     let plant = ClosedLoop::new(
         &model,
@@ -164,7 +160,10 @@ fn the_robust_mpc_holds_its_bounds_between_the_samples_where_a_turn_once_crossed
     let run = campaign(&plant, &mpc, &Noise::MIXED, 194..195, 0, |_| {}).remove(0);
     assert_eq!(Noise::MIXED[194 % Noise::MIXED.len()], Noise::Greedy);
     eprintln!("{:?}\n{:?}", run.violations, run.messages);
-    assert_eq!((run.error, run.excursion.is_some_and(|e| e <= 1.0)), (None, true));
+    assert_eq!(
+        (run.error, run.excursion.is_some_and(|e| e <= 1.0)),
+        (None, true)
+    );
     assert!(run.replans > 0, "{:?}", run.messages);
     assert!(
         run.violations.worst() <= 0.0,

@@ -1,18 +1,18 @@
 //! A tube's rows between its samples ([`vitrum::tube::between`]), on the
 //! case study's robust tube: a tube of the same law integrated eight times
 //! more finely, searched between its own samples by golden section for the
-//! largest value of every row, never exceeds the rows at the coarse
+//! largest value of every row the OCP imposes, never exceeds the rows at the coarse
 //! samples tightened by their rises — and without the rises it does, so the
 //! rises are needed here and the check can fail. Both tubes follow the
 //! law with the same λ, κ; the finer one's Ω, bounded on shorter steps, is
 //! no larger, so it is a tube inside the coarse one to the integrators'
 //! accuracy.
 
+mod common;
+
 use vitrum::Model;
-use vitrum::scenario::Scenario;
 use vitrum::tube::between::rise;
 use vitrum::tube::propagate::{Propagation, Tube, propagate};
-use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::YoubotGlass;
 
 /// How much finer the reference tube is.
@@ -97,12 +97,7 @@ fn interval_max(model: &YoubotGlass, fine: &Tube, f: usize, v: &[f64], r: usize)
 
 #[test]
 fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
-    let mut model = YoubotGlass::default();
-    let scenario =
-        Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
-    let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
-    let solved = solve_zero_order(&model, &spec, &settings, None, |_| {}).unwrap();
-    assert_eq!(solved.status, ZeroOrderStatus::Solved, "{}", solved.message);
+    let (model, spec, settings, solved) = common::case_study_tube();
     let first = solved.tube.unwrap();
     let law = &solved.law;
     let steps = spec.steps_per_piece;
@@ -138,17 +133,34 @@ fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
     };
     let tube = tube_of(steps, settings.substeps);
     let fine = tube_of(FINER * steps, settings.substeps.div_ceil(FINER));
-    let rises = rise(&model, &spec, &tube, law);
+    let rises = rise(&model, &tube, law);
+    assert!(
+        tube.containment <= 1.0 && fine.containment <= 1.0,
+        "both tubes hold their Ω"
+    );
     assert_eq!(fine.q.len(), FINER * (tube.q.len() - 1) + 1);
 
     let (ns, nc) = (YoubotGlass::NS, YoubotGlass::CONSTRAINTS.len());
     // Each row's unit of tolerance: 1 µrad (and its rates' and torques'
     // units) for a state, 1 mPa for a strain piece. The two tubes differ
-    // by their integration (RK4 steps of 0.8 and 0.4 ms) and by Ω, bounded
-    // on steps of different lengths.
+    // by their integration (RK4 steps of T/1000 and T/1600: 0.84 and
+    // 0.53 ms) and by Ω, bounded on steps of different lengths.
     let unit = |r: usize| if r < 2 * ns { 1e-6 } else { 1e-3 };
     let (mut worst_with, mut worst_without) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     let mut largest_rise: f64 = 0.0;
+    // The rows the OCP imposes: bounded sides of states (θ̇ is unbounded
+    // here), every piece.
+    let bounds = spec.state_bounds();
+    let imposed = |r: usize| {
+        r >= 2 * ns || {
+            let (lo, hi) = bounds[r / 2];
+            if r.is_multiple_of(2) {
+                hi.is_finite()
+            } else {
+                lo.is_finite()
+            }
+        }
+    };
     let coarse: Vec<Vec<f64>> = (tube.q.iter().zip(&tube.shape))
         .map(|(q, s)| rows(&model, q, s))
         .collect();
@@ -161,7 +173,7 @@ fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
                 rises.pieces[sample][r - 2 * ns]
             }
         };
-        for r in 0..2 * ns + nc {
+        for r in (0..2 * ns + nc).filter(|&r| imposed(r)) {
             let ends = coarse[j][r].max(coarse[j + 1][r]);
             let tightened =
                 (coarse[j][r] + rise_at(j, r)).max(coarse[j + 1][r] + rise_at(j + 1, r));

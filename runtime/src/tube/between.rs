@@ -8,9 +8,9 @@
 //!
 //! A row is `r(t) = g(q(t)) + e(t)`: g its centre part (`±qᵢ`, or a
 //! constraint piece c), e its tube part (`√Qᵢᵢ`, or `√(∇cᵀQ∇c)`). Each
-//! step is integrated again from its sample by RK4 in [`PARTS`] parts, on
-//! the tube ODE with the step's own data (its law, Ω_n, λ, κ), which gives
-//! q and Q at the parts' ends. On each part g is the cubic Hermite of its
+//! step is integrated again from its sample by RK4 in [`PARTS`] parts (or
+//! in the tube's own substeps, if more), on the tube ODE with the step's own
+//! data (its law, Ω_n, λ, κ), which gives q and Q at the parts' ends. On each part g is the cubic Hermite of its
 //! values and rates (`ġ = ∇g · q̇`) at the part's ends, whose maximum is
 //! found exactly. e is the square root of a quadratic form in Q, which
 //! is close to linear in t on a part; the square root of a linear function
@@ -18,7 +18,10 @@
 //! its chord plus that. The *rise* of a row over a step is
 //! `max r − max(r(t_j), r(t_{j+1})) ≥ 0`, and each sample takes the larger
 //! rise of the two steps it bounds: a row that holds at both samples of a
-//! step, tightened by its rise, holds in between.
+//! step, tightened by its rise, holds in between — to the accuracy of the
+//! Hermite, of RK4 on the parts and of e's chord (which assumes the form
+//! linear in t on a part; the gap is added at the parts' ends too, a small
+//! excess). A point that is not finite makes the rise infinite.
 //!
 //! Q between the samples is not linear: where the tube contracts fast
 //! (towards `Q_T`, at the end of the maneuver) a linear Q misses the rise
@@ -31,8 +34,7 @@ use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, unpack};
 use super::propagate::{FeedbackPiece, Tube};
 use crate::Model;
-use crate::ocp::{OcpSpec, PathConstraints};
-use crate::rk4::{Rk4, Rk4Work};
+use crate::rk4::{NominalOde, PieceOde, Rk4, Rk4Work};
 
 /// RK4 parts per step of the tube: 8 makes the Hermite error 8⁴ = 4096
 /// times smaller than over the whole step.
@@ -49,24 +51,24 @@ pub struct Rise {
     pub pieces: Vec<Vec<f64>>,
 }
 
-/// The rise of every row of `tube` (the tube of `law`) between its samples.
-/// Zero unless `spec` imposes its rows at every step
-/// ([`PathConstraints::Steps`]): at nodes only, the steps' interiors are
-/// not claimed.
-pub fn rise<M: Model>(model: &M, spec: &OcpSpec, tube: &Tube, law: &[FeedbackPiece]) -> Rise {
+/// The rise of every row of `tube` (the tube of `law`, the same number of
+/// samples in each of its pieces) between its samples.
+pub fn rise<M: Model>(model: &M, tube: &Tube, law: &[FeedbackPiece]) -> Rise {
     let (ns, nc) = (M::NS, M::CONSTRAINTS.len());
     let samples = tube.q.len();
     let mut rise = Rise {
         states: vec![vec![0.0; ns]; samples],
         pieces: vec![vec![0.0; nc]; samples],
     };
-    if spec.path_constraints != PathConstraints::Steps {
-        return rise;
-    }
-    let steps = spec.steps_per_piece;
+    let steps = (samples - 1) / law.len().max(1);
+    assert_eq!(
+        steps * law.len(),
+        samples - 1,
+        "one law piece per {steps} steps"
+    );
     let mut along = TubeRows::new(model, &tube.disturbance);
     for j in 0..samples - 1 {
-        let step = along.step_rise(tube, j, &law[(j / steps).min(law.len() - 1)]);
+        let step = along.step_rise(tube, j, &law[j / steps]);
         for at in [j, j + 1] {
             for i in 0..ns {
                 rise.states[at][i] = rise.states[at][i].max(step.states[i]);
@@ -85,6 +87,7 @@ struct TubeRows<'m, M: Model> {
     model: &'m M,
     layout: TubeLayout,
     ode: TubeOde<'m, M>,
+    centre: NominalOde<'m, M>,
     work: Rk4Work,
     w0: Vec<f64>,
     jac: Vec<f64>,
@@ -114,6 +117,7 @@ impl<'m, M: Model> TubeRows<'m, M> {
             model,
             layout,
             ode: TubeOde::new(model, disturbance, &vec![1.0; M::NS]),
+            centre: NominalOde::new(model),
             work: Rk4Work::with_dims(layout.nx(), layout.np()),
             w0: vec![0.0; M::NW],
             jac: vec![0.0; M::CONSTRAINTS.len() * M::NS],
@@ -133,9 +137,10 @@ impl<'m, M: Model> TubeRows<'m, M> {
         let mut x = tube.q[j].clone();
         x.resize(l.nx(), 0.0);
         pack(ns, &tube.shape[j], &mut x[ns..]);
+        let parts = PARTS.max(tube.substeps);
         let rk4 = Rk4 {
-            steps: PARTS,
-            h: dt / PARTS as f64,
+            steps: parts,
+            h: dt / parts as f64,
         };
         let mut points = vec![x.clone()];
         let mut end = vec![0.0; l.nx()];
@@ -153,14 +158,18 @@ impl<'m, M: Model> TubeRows<'m, M> {
             .iter()
             .map(|x| self.rows_at(x, &piece.v_ref))
             .collect();
-        let part = dt / PARTS as f64;
+        let h = rk4.h;
         let value = |x: &RowsAt, r: usize| x.centre[r] + x.tube[r];
         let rise: Vec<f64> = (0..2 * ns + nc)
             .map(|r| {
-                let ends = value(&at[0], r).max(value(&at[PARTS], r));
-                let top = (at.windows(2))
-                    .map(|w| part_max(&w[0], &w[1], r, part))
-                    .fold(f64::NEG_INFINITY, f64::max);
+                let ends = value(&at[0], r).max(value(&at[at.len() - 1], r));
+                let tops: Vec<f64> = (at.windows(2))
+                    .map(|w| part_max(&w[0], &w[1], r, h))
+                    .collect();
+                if !ends.is_finite() || tops.iter().any(|t| !t.is_finite()) {
+                    return f64::INFINITY;
+                }
+                let top = tops.into_iter().fold(f64::NEG_INFINITY, f64::max);
                 (top - ends).max(0.0)
             })
             .collect();
@@ -176,12 +185,8 @@ impl<'m, M: Model> TubeRows<'m, M> {
         let q = &x[..ns];
         let mut shape = vec![0.0; ns * ns];
         unpack(ns, &x[ns..], &mut shape);
-        // The centre's rate: f(q, 0) + G v.
         let mut qdot = vec![0.0; ns];
-        self.model.dynamics(q, &self.w0, &mut qdot);
-        for (rate, v) in qdot[ns - v.len()..].iter_mut().zip(v) {
-            *rate += v;
-        }
+        self.centre.rate(q, v, &mut qdot);
         let rows = 2 * ns + nc;
         let mut at = RowsAt {
             centre: Vec::with_capacity(rows),

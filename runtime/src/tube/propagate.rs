@@ -8,7 +8,8 @@
 //! re-integrate with the larger of both bounds per row; both tubes are first
 //! inflated by `(1 + β)`, which covers the tubes between the two ends. If
 //! the corrected end leaves the inflated end it was bounded on, it is
-//! bounded in turn and the step corrected again.
+//! bounded in turn and the step corrected again. The end's bounds are the
+//! next step's start bounds when they cover its inflated start ([`CARRY`]).
 //! λ and κ are given per piece (a solution of (14)) or follow the weighted
 //! trace rule, which minimises the weighted trace of Q̇ at each instant:
 //! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
@@ -53,10 +54,25 @@ pub struct Tube {
     pub kappa: Vec<f64>,
     /// `Q_w` (NW × NW) of the disturbance it contains.
     pub disturbance: Vec<f64>,
+    /// RK4 steps per sample interval it was integrated with.
+    pub substeps: usize,
     /// The largest, over the steps, of [`containment`] of the corrected
     /// end of a step in the predicted one that its Ω was computed on: ≤ 1
     /// means every Ω holds for the tube it produced.
     pub containment: f64,
+}
+
+impl Tube {
+    /// Ω_c at sample j: per piece, the larger of the steps that end and
+    /// start there (the rows at a sample bound both steps' interiors).
+    pub fn omega_c_at(&self, j: usize) -> Vec<f64> {
+        let last = self.omega_c.len() - 1;
+        let (before, after) = (
+            &self.omega_c[j.saturating_sub(1).min(last)],
+            &self.omega_c[j.min(last)],
+        );
+        before.iter().zip(after).map(|(a, b)| a.max(*b)).collect()
+    }
 }
 
 /// How [`propagate`] integrates and bounds.
@@ -117,18 +133,25 @@ pub fn propagate<M: Model>(
         lambda: Vec::new(),
         kappa: Vec::new(),
         disturbance: settings.disturbance.clone(),
+        substeps: settings.substeps,
         containment: 0.0,
     };
     let mut p = vec![0.0; l.np()];
     let mut next = vec![0.0; l.nx()];
     let mut full = vec![0.0; n * n];
+    // The bounds of the last step's end, when they cover this step's start.
+    let mut carried: Option<(Vec<f64>, Vec<f64>)> = None;
+    let end_inflation = (1.0 + settings.inflation) * (1.0 + CARRY) - 1.0;
     for (k, piece) in law.iter().enumerate() {
         p[..l.nv].copy_from_slice(&piece.v_ref);
         p[l.gain(0, 0)..l.lambda()].copy_from_slice(&piece.gain);
         for j in 0..settings.steps_per_piece {
             unpack(n, &x[n..], &mut full);
             let t = ((k * settings.steps_per_piece + j) as f64) * dt;
-            let start = inflated_bounds(model, settings, (&x[..n], &full), t)?;
+            let start = match carried.take() {
+                Some(bounds) if !lost(&x[..n], &full) => bounds,
+                _ => inflated_bounds(model, settings, (&x[..n], &full), settings.inflation, t)?,
+            };
             // Predictor with the start's bound, corrector with the larger of
             // the start's and the predicted end's.
             step(
@@ -138,19 +161,30 @@ pub fn propagate<M: Model>(
             // leaves the inflated tube its bound was computed on.
             let mut bounds = start;
             let (mut lam, mut kap, mut contained) = (0.0, 0.0, f64::INFINITY);
+            let mut last_end = None;
             for _ in 0..CORRECTIONS {
                 unpack(n, &next[n..], &mut full);
                 let predicted = full.clone();
-                let end = inflated_bounds(model, settings, (&next[..n], &full), t + dt)?;
+                let end =
+                    inflated_bounds(model, settings, (&next[..n], &full), end_inflation, t + dt)?;
                 bounds = (max(&bounds.0, &end.0), max(&bounds.1, &end.1));
                 (lam, kap) = step(
                     model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
                 );
                 unpack(n, &next[n..], &mut full);
                 contained = containment(&predicted, &full, settings.inflation);
+                last_end = Some((predicted, end));
                 if contained <= 1.0 {
                     break;
                 }
+            }
+            // The corrector moves Q only (the centre's ODE has no Ω), so the
+            // end's bounds cover the next start's inflated tube when the
+            // corrected Q lies in (1 + CARRY) times the predicted one.
+            if let Some((predicted, end)) = last_end
+                && containment(&predicted, &full, CARRY) <= 1.0
+            {
+                carried = Some(end);
             }
             let omega = settings.bounder.omega(&bounds.0);
             tube.containment = tube.containment.max(contained);
@@ -172,6 +206,14 @@ pub fn propagate<M: Model>(
     }
     Ok(tube)
 }
+
+/// A step's end is bounded on its predicted tube inflated by
+/// `(1 + β)(1 + CARRY)`: the corrected end, a little larger than the
+/// predicted one (its Ω is larger), then usually lies within `1 + CARRY`
+/// of it, and the end's bounds serve as the next step's start bounds — one
+/// bounder call per step instead of two, for bounds about `CARRY` larger
+/// (a remainder grows like Q).
+const CARRY: f64 = 0.02;
 
 /// Corrector passes per step at most: the first suffices for a slowly
 /// changing tube; a fast one (a strong feedback) may need more.
@@ -232,20 +274,18 @@ fn lost(q: &[f64], shape: &[f64]) -> bool {
             .is_none()
 }
 
-/// Per-row bounds and Ω_c at `E(q, (1 + β) Q)`, the tube at time `t`.
+/// Per-row bounds and Ω_c at `E(q, (1 + inflation) Q)`, the tube at time `t`.
 fn inflated_bounds<M: Model>(
     model: &M,
     settings: &Propagation,
     (q, shape): (&[f64], &[f64]),
+    inflation: f64,
     t: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), PropagationError> {
     if lost(q, shape) {
         return Err(PropagationError::Diverged { t });
     }
-    let grown: Vec<f64> = shape
-        .iter()
-        .map(|v| v * (1.0 + settings.inflation))
-        .collect();
+    let grown: Vec<f64> = shape.iter().map(|v| v * (1.0 + inflation)).collect();
     let b = settings
         .bounder
         .bound(model, q, &grown, &settings.disturbance)?;

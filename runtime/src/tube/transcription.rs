@@ -166,15 +166,13 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     pub fn set_omega(&mut self, tube: &Tube, law: &[FeedbackPiece]) {
         let (n, steps) = (self.layout.ns, self.steps());
         assert_eq!(tube.omega_n.len(), self.pieces() * steps, "one Ω per step");
-        let rise = rise(self.model, &self.spec.nominal, tube, law);
-        let margins = |sample: usize| {
-            let step = sample.min(tube.omega_c.len() - 1);
-            RowMargins {
-                pieces: (tube.omega_c[step].iter().zip(&rise.pieces[sample]))
-                    .map(|(omega, rise)| omega + rise)
-                    .collect(),
-                states: rise.states[sample].clone(),
-            }
+        // Every row is imposed at every step, so every row takes its rise.
+        let rise = rise(self.model, tube, law);
+        let margins = |sample: usize| RowMargins {
+            pieces: (tube.omega_c_at(sample).iter().zip(&rise.pieces[sample]))
+                .map(|(omega, rise)| omega + rise)
+                .collect(),
+            states: rise.states[sample].clone(),
         };
         for k in 0..self.pieces() {
             for j in 0..steps {

@@ -24,13 +24,16 @@
 //! smaller — unless the scheme starts from an earlier solution
 //! ([`RobustGuess`]), whose law's tube gives the first backoffs.
 
-use super::between::rise;
+use super::between::{Rise, rise};
 use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
 use super::start::RobustGuess;
 use crate::Model;
-use crate::ocp::{Backoffs, Guess, NominalSolution, OcpSpec, SpecError, piece_scales, solve_valid};
+use crate::ocp::{
+    Backoffs, Guess, NominalSolution, OcpSpec, PathConstraints, SpecError, piece_scales,
+    solve_valid,
+};
 use crate::sqp::{SqpSettings, SqpStatus};
 
 /// Settings of [`solve_zero_order`].
@@ -402,20 +405,22 @@ pub fn tube_backoffs<M: Model>(
         }
         v.max(0.0).sqrt()
     };
-    let last_step = tube.omega_c.len() - 1;
-    let rise = rise(model, spec, tube, law);
+    // At nodes only, the steps' interiors are not claimed.
+    let rise = match spec.path_constraints {
+        PathConstraints::Steps => rise(model, tube, law),
+        _ => Rise {
+            states: vec![vec![0.0; ns]; tube.q.len()],
+            pieces: vec![vec![0.0; nc]; tube.q.len()],
+        },
+    };
     let mut pieces = Vec::with_capacity(tube.q.len());
     let mut states = Vec::with_capacity(tube.q.len());
     for (j, (q, shape)) in tube.q.iter().zip(&tube.shape).enumerate() {
         model.constraint_jac(q, &w0, &mut cjac);
-        // Ω_c of the steps that end and start at sample j.
-        let omega = |i: usize| {
-            let before = tube.omega_c[j.saturating_sub(1).min(last_step)][i];
-            before.max(tube.omega_c[j.min(last_step)][i])
-        };
+        let omega = tube.omega_c_at(j);
         pieces.push(
             (0..nc)
-                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega(i) + rise.pieces[j][i])
+                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega[i] + rise.pieces[j][i])
                 .collect(),
         );
         states.push(
@@ -465,7 +470,7 @@ pub(super) fn check<M: Model>(
     let steps = spec.steps_per_piece;
     let mut worst = f64::NEG_INFINITY;
     let imposed = |j: usize| match spec.path_constraints {
-        crate::ocp::PathConstraints::Steps => true,
+        PathConstraints::Steps => true,
         _ => j.is_multiple_of(steps),
     };
     for (j, s) in centres.iter().enumerate().filter(|(j, _)| imposed(*j)) {

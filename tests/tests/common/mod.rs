@@ -174,3 +174,24 @@ where
     .expect("Q_w positive definite, s₀ given");
     campaign(&plant, controller, &Noise::MIXED, 0..runs, seed, |_| {})
 }
+
+/// The case study's robust problem and its solved zero-order tube (the
+/// robust controllers' first plan).
+pub fn case_study_tube() -> (
+    vitrum_models::YoubotGlass,
+    vitrum::ocp::OcpSpec,
+    vitrum::tube::zero_order::ZeroOrderSettings,
+    vitrum::tube::zero_order::ZeroOrder,
+) {
+    use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
+    let mut model = vitrum_models::YoubotGlass::default();
+    let scenario = vitrum::scenario::Scenario::from_toml_str(
+        vitrum_models::YOUBOT_GLASS_SCENARIO,
+        "youbot_glass.toml",
+    )
+    .unwrap();
+    let (spec, settings) = scenario.resolve_robust(&mut model).unwrap();
+    let solved = solve_zero_order(&model, &spec, &settings, None, |_| {}).unwrap();
+    assert_eq!(solved.status, ZeroOrderStatus::Solved, "{}", solved.message);
+    (model, spec, settings, solved)
+}
