@@ -40,14 +40,7 @@ fn plant<'a>(
     first: &NominalSolution,
 ) -> ClosedLoop<'a, YoubotGlass> {
     let period = first.time / (spec.pieces * spec.steps_per_piece) as f64;
-    ClosedLoop::new(
-        model,
-        spec,
-        &settings.disturbance,
-        settings.substeps,
-        period,
-    )
-    .unwrap()
+    common::plant_of(model, spec, settings, period)
 }
 
 /// With w ≡ 0 every re-plan (from the state the adaptive integrator
@@ -148,14 +141,7 @@ fn the_nominal_mpc_breaks_the_glass_under_noise() {
 fn the_robust_mpc_holds_theta3s_bound_where_its_tubes_turn_between_samples() {
     let (model, spec, settings, first) = common::case_study_tube();
     let tube = first.tube.as_ref().unwrap();
-    let plant = ClosedLoop::new(
-        &model,
-        &spec,
-        &settings.disturbance,
-        settings.substeps,
-        tube.t[1] - tube.t[0],
-    )
-    .unwrap();
+    let plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
     let mpc = RobustMpc::new(&model, &spec, &settings, &first).unwrap();
     let run = campaign(&plant, &mpc, &Noise::MIXED, 194..195, 0, |_| {}).remove(0);
     assert_eq!(Noise::MIXED[194 % Noise::MIXED.len()], Noise::Greedy);

@@ -11,7 +11,7 @@
 mod common;
 
 use vitrum::Model;
-use vitrum::closed_loop::{ClosedLoop, Noise, TubeLaw};
+use vitrum::closed_loop::{Noise, TubeLaw};
 use vitrum::scenario::Scenario;
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
@@ -55,14 +55,7 @@ impl WithModel for TubeKeeps {
 
         // Without noise the plant (adaptive Dormand–Prince) follows the centre
         // (RK4 with the tube's substeps) at every sample, nodes included.
-        let mut plant = ClosedLoop::new(
-            &model,
-            &spec,
-            &settings.disturbance,
-            settings.substeps,
-            tube.t[1] - tube.t[0],
-        )
-        .unwrap();
+        let mut plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
         plant.record = true;
         let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_piece).unwrap();
         let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));

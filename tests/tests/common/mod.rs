@@ -163,16 +163,27 @@ where
     M: vitrum::Model + Sync,
     C: vitrum::closed_loop::Controller + Clone + Sync,
 {
-    use vitrum::closed_loop::{ClosedLoop, Noise, campaign};
-    let plant = ClosedLoop::new(
+    use vitrum::closed_loop::{Noise, campaign};
+    let plant = plant_of(model, spec, settings, period);
+    campaign(&plant, controller, &Noise::MIXED, 0..runs, seed, |_| {})
+}
+
+/// The plant of `model` under `W = E(0, settings.disturbance)`, checked at
+/// the tube's substeps, its noise switching in units of `period` (s).
+pub fn plant_of<'a, M: vitrum::Model>(
+    model: &'a M,
+    spec: &'a vitrum::ocp::OcpSpec,
+    settings: &vitrum::tube::zero_order::ZeroOrderSettings,
+    period: f64,
+) -> vitrum::closed_loop::ClosedLoop<'a, M> {
+    vitrum::closed_loop::ClosedLoop::new(
         model,
         spec,
         &settings.disturbance,
         settings.substeps,
         period,
     )
-    .expect("Q_w positive definite, s₀ given");
-    campaign(&plant, controller, &Noise::MIXED, 0..runs, seed, |_| {})
+    .expect("Q_w positive definite, s₀ given")
 }
 
 /// The case study's robust problem and its solved zero-order tube (the
