@@ -9,10 +9,10 @@
 //! A row is `r(t) = g(q(t)) + e(t)`: g its centre part (`±qᵢ`, or a
 //! constraint piece c), e its tube part (`√Qᵢᵢ`, or `√(∇cᵀQ∇c)`). Each
 //! step is integrated again from its sample by RK4 in [`PARTS`] parts (or
-//! in the tube's own substeps, if more), on the tube ODE with the step's own
-//! data (its law, Ω_n, λ, κ), which gives q and Q at the parts' ends. On each part g is the cubic Hermite of its
-//! values and rates (`ġ = ∇g · q̇`) at the part's ends, whose maximum is
-//! found exactly. e is the square root of a quadratic form in Q, which
+//! in the tube's own substeps, if more), on the tube ODE with the step's
+//! own data (its law, Ω_n, λ, κ), which gives q and Q at the parts' ends.
+//! On each part g is the cubic Hermite of its values and rates
+//! (`ġ = ∇g · q̇`) at the part's ends, whose maximum is found exactly. e is the square root of a quadratic form in Q, which
 //! is close to linear in t on a part; the square root of a linear function
 //! exceeds its chord by at most `(e₁ − e₀)²/(4(e₀ + e₁))`, so e is taken as
 //! its chord plus that. The *rise* of a row over a step is
