@@ -120,6 +120,7 @@ fn search_width(m: &M, tubes: &[(Vec<f64>, Vec<f64>)]) {
         eigen_starts: 3,
         random_starts: 6,
         iterations: 60,
+        min_gain: 0.0,
         ..OptimisedSettings::default()
     };
     let timed = |settings: OptimisedSettings| {

@@ -19,7 +19,7 @@
 //! robust OCP and the object a Monte Carlo check of the tube's invariance
 //! runs against.
 
-use super::bounder::{BoundError, Bounder};
+use super::bounder::{BoundError, Bounder, Maximisers};
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, unpack};
 use crate::Model;
@@ -141,6 +141,8 @@ pub fn propagate<M: Model>(
     let mut full = vec![0.0; n * n];
     // The bounds of the last step's end, when they cover this step's start.
     let mut carried: Option<(Vec<f64>, Vec<f64>)> = None;
+    // Each bound's search starts where the last one found its maxima.
+    let mut memory = Maximisers::default();
     let end_inflation = (1.0 + settings.inflation) * (1.0 + CARRY) - 1.0;
     for (k, piece) in law.iter().enumerate() {
         p[..l.nv].copy_from_slice(&piece.v_ref);
@@ -150,7 +152,14 @@ pub fn propagate<M: Model>(
             let t = ((k * settings.steps_per_piece + j) as f64) * dt;
             let start = match carried.take() {
                 Some(bounds) if !lost(&x[..n], &full) => bounds,
-                _ => inflated_bounds(model, settings, (&x[..n], &full), settings.inflation, t)?,
+                _ => inflated_bounds(
+                    model,
+                    settings,
+                    (&x[..n], &full),
+                    settings.inflation,
+                    t,
+                    &mut memory,
+                )?,
             };
             // Predictor with the start's bound, corrector with the larger of
             // the start's and the predicted end's.
@@ -165,8 +174,14 @@ pub fn propagate<M: Model>(
             for _ in 0..CORRECTIONS {
                 unpack(n, &next[n..], &mut full);
                 let predicted = full.clone();
-                let end =
-                    inflated_bounds(model, settings, (&next[..n], &full), end_inflation, t + dt)?;
+                let end = inflated_bounds(
+                    model,
+                    settings,
+                    (&next[..n], &full),
+                    end_inflation,
+                    t + dt,
+                    &mut memory,
+                )?;
                 bounds = (max(&bounds.0, &end.0), max(&bounds.1, &end.1));
                 (lam, kap) = step(
                     model, settings, k, &mut ode, &rk4, &mut work, &x, &mut p, &bounds.0, &mut next,
@@ -281,6 +296,7 @@ fn inflated_bounds<M: Model>(
     (q, shape): (&[f64], &[f64]),
     inflation: f64,
     t: f64,
+    memory: &mut Maximisers,
 ) -> Result<(Vec<f64>, Vec<f64>), PropagationError> {
     if lost(q, shape) {
         return Err(PropagationError::Diverged { t });
@@ -288,7 +304,7 @@ fn inflated_bounds<M: Model>(
     let grown: Vec<f64> = shape.iter().map(|v| v * (1.0 + inflation)).collect();
     let b = settings
         .bounder
-        .bound(model, q, &grown, &settings.disturbance)?;
+        .bound_near(model, q, &grown, &settings.disturbance, memory)?;
     Ok((b.row_bounds, b.omega_c))
 }
 

@@ -86,6 +86,20 @@ pub struct Bounds {
     pub omega_c: Vec<f64>,
 }
 
+/// Where [`Bounder::Optimised`] found each remainder's maximum at the last
+/// tube point it bounded, in the domain's unit coordinates (δ = Lν, each
+/// block ‖νₐ‖ ≤ 1), so that a search at the next point of a tube starts
+/// there: a tube moves little from one step to the next, and its
+/// maximisers with it. A search with a remembered maximiser starts from it
+/// and from the leading eigenvector of its quadratic part only (of sign
+/// ±, whichever starts higher), not from random points. The other
+/// bounders ignore it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Maximisers {
+    dynamics: Vec<Option<Vec<f64>>>,
+    pieces: Vec<Option<Vec<f64>>>,
+}
+
 /// Input a bounder cannot work with, or a bound that came out infinite.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BoundError {
@@ -175,6 +189,20 @@ impl Bounder {
         Q: &[f64],
         Q_w: &[f64],
     ) -> Result<Bounds, BoundError> {
+        self.bound_near(model, q, Q, Q_w, &mut Maximisers::default())
+    }
+
+    /// [`Self::bound`] with the search started where `memory` says the
+    /// maxima were at a nearby tube point; leaves this point's maximisers
+    /// in it.
+    pub fn bound_near<M: Model>(
+        &self,
+        model: &M,
+        q: &[f64],
+        Q: &[f64],
+        Q_w: &[f64],
+        memory: &mut Maximisers,
+    ) -> Result<Bounds, BoundError> {
         let (ns, nw) = (M::NS, M::NW);
         for (name, x, n) in [("q", q, ns), ("Q", Q, ns * ns), ("Q_w", Q_w, nw * nw)] {
             if x.len() != n {
@@ -193,13 +221,20 @@ impl Bounder {
             &tube_and_w,
             "dynamics row",
             M::HESSIAN_ROWS,
+            &mut memory.dynamics,
         )?;
         let mut row_bounds = vec![0.0; ns];
         for (&i, b) in M::HESSIAN_ROWS.iter().zip(rows) {
             row_bounds[i] = b;
         }
         let pieces: Vec<usize> = (0..M::CONSTRAINTS.len()).collect();
-        let omega_c = self.rows(&ConstraintPieces(model), &tube, "constraint piece", &pieces)?;
+        let omega_c = self.rows(
+            &ConstraintPieces(model),
+            &tube,
+            "constraint piece",
+            &pieces,
+            &mut memory.pieces,
+        )?;
         Ok(Bounds {
             bounder: *self,
             omega_n: self.omega(&row_bounds),
@@ -227,7 +262,7 @@ impl Bounder {
         let named: Vec<(&'static str, &[f64])> = shapes.iter().map(|s| ("shape", *s)).collect();
         let domain = Domain::new(("centre", centre.to_vec()), &named)?;
         let components: Vec<usize> = (0..g.rows()).collect();
-        self.rows(g, &domain, "component", &components)
+        self.rows(g, &domain, "component", &components, &mut Vec::new())
     }
 
     /// `Ω = diag(cᵢ)` (row-major n × n) containing the box `|rᵢ| ≤ bᵢ`.
@@ -268,6 +303,7 @@ impl Bounder {
         domain: &Domain,
         what: &'static str,
         index: &[usize],
+        memory: &mut Vec<Option<Vec<f64>>>,
     ) -> Result<Vec<f64>, BoundError> {
         let rows = match self {
             Bounder::Interval(s) => {
@@ -280,10 +316,15 @@ impl Bounder {
                 if !(s.margin >= 1.0 && s.margin.is_finite()) {
                     return Err(BoundError::InvalidSettings("margin must be finite and ≥ 1"));
                 }
+                if !(s.min_gain >= 0.0 && s.min_gain.is_finite()) {
+                    return Err(BoundError::InvalidSettings(
+                        "min_gain must be finite and ≥ 0",
+                    ));
+                }
                 if s.eigen_starts + s.random_starts == 0 {
                     return Err(BoundError::InvalidSettings("at least one start is needed"));
                 }
-                optimised::bound_rows(g, domain, s)
+                optimised::bound_rows(g, domain, s, memory)
             }
             Bounder::Paper => paper::bound_rows(g, domain),
         };

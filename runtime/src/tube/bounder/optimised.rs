@@ -17,7 +17,7 @@
 use super::domain::Domain;
 use super::map::SmoothMap;
 use super::rigorous::symmetric_eigen;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Dyn, SymmetricEigen};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -38,6 +38,10 @@ pub struct OptimisedSettings {
     pub random_starts: usize,
     /// Ascent steps per start.
     pub iterations: usize,
+    /// An ascent stops at a step that raises φ by no more than this
+    /// fraction of φ: the margin covers far more than what such steps
+    /// could still add.
+    pub min_gain: f64,
     /// Seed of the random starts.
     pub seed: u64,
 }
@@ -52,6 +56,7 @@ impl Default for OptimisedSettings {
             eigen_starts: 2,
             random_starts: 2,
             iterations: 20,
+            min_gain: 1e-6,
             seed: 0,
         }
     }
@@ -67,67 +72,129 @@ const MIN_MOVE: f64 = 1e-10;
 /// ([`SmoothMap::negation`]) takes that one's bound. (The interval
 /// bounders evaluate every component's Hessian at once, so they gain
 /// nothing from it.)
+///
+/// `memory` holds, per component and sign (index `2i` for +, `2i + 1` for
+/// −), where the last search found the maximum in the unit coordinates ν.
+/// A remembered maximiser replaces the random starts and all eigenvector
+/// starts but the leading one, of which only the sign with the larger φ is
+/// ascended ([`Maximisers`](super::Maximisers)); the maximisers found here
+/// replace the memory.
 pub(super) fn bound_rows<G: SmoothMap>(
     g: &G,
     domain: &Domain,
     settings: &OptimisedSettings,
+    memory: &mut Vec<Option<Vec<f64>>>,
 ) -> Vec<f64> {
     let n = domain.dim();
+    memory.resize(2 * g.rows(), None);
     let mut hessians = vec![0.0; g.rows() * n * n];
     g.hessians(&domain.centre, &mut hessians);
     // Rows in parallel: each has its own seeds, so the bound does not depend
     // on the threads.
-    let searched: Vec<f64> = (0..g.rows())
+    let searched: Vec<[(f64, Option<Vec<f64>>); 2]> = (0..g.rows())
         .into_par_iter()
         .map(|i| {
             if g.negation(i).is_some() {
-                return 0.0;
+                return [(0.0, None), (0.0, None)];
             }
             let mut search = Remainder::new(g, domain);
             let h = DMatrix::from_row_slice(n, n, &hessians[i * n * n..][..n * n]);
             let a = domain.factor.transpose() * h * &domain.factor;
             let eig = symmetric_eigen(&a);
-            let best = [1.0, -1.0]
-                .into_iter()
-                .map(|sign| {
-                    let mut rng = ChaCha8Rng::seed_from_u64(
-                        settings.seed ^ (2 * i as u64 + u64::from(sign < 0.0)),
-                    );
-                    let mut starts: Vec<Vec<f64>> = Vec::new();
-                    if let Some(eig) = &eig {
-                        let mut order: Vec<usize> = (0..n).collect();
-                        order.sort_by(|&p, &q| {
-                            (sign * eig.eigenvalues[q]).total_cmp(&(sign * eig.eigenvalues[p]))
-                        });
-                        for &k in order.iter().take(settings.eigen_starts) {
-                            let v: Vec<f64> = eig.eigenvectors.column(k).iter().copied().collect();
-                            starts.push(domain.to_boundary(&v));
-                            starts.push(
-                                domain.to_boundary(&v.iter().map(|x| -x).collect::<Vec<_>>()),
-                            );
-                        }
-                    }
-                    for _ in 0..settings.random_starts {
-                        let v: Vec<f64> = (0..n).map(|_| normal(&mut rng)).collect();
-                        starts.push(domain.to_boundary(&v));
-                    }
-                    let curvature = eig.as_ref().map_or(0.0, |e| e.eigenvalues.amax());
-                    let step = if curvature > 0.0 {
-                        1.0 / curvature
-                    } else {
-                        1.0
-                    };
-                    starts
-                        .into_iter()
-                        .map(|s| search.ascend(i, sign, s, step, settings.iterations))
-                        .fold(0.0, f64::max)
-                })
-                .fold(0.0, f64::max);
-            settings.margin * best
+            [1.0, -1.0].map(|sign| {
+                let slot = 2 * i + usize::from(sign < 0.0);
+                let remembered = memory[slot].as_ref().filter(|nu| nu.len() == n);
+                let starts = match remembered {
+                    Some(nu) => warm_starts(&mut search, i, sign, eig.as_ref(), nu),
+                    None => cold_starts(domain, settings, slot, sign, eig.as_ref()),
+                };
+                let curvature = eig.as_ref().map_or(0.0, |e| e.eigenvalues.amax());
+                let step = if curvature > 0.0 {
+                    1.0 / curvature
+                } else {
+                    1.0
+                };
+                starts
+                    .into_iter()
+                    .map(|s| {
+                        search.ascend(i, sign, s, step, (settings.iterations, settings.min_gain))
+                    })
+                    .fold((0.0, None), |best, (phi, nu)| {
+                        if phi > best.0 { (phi, Some(nu)) } else { best }
+                    })
+            })
         })
         .collect();
+    for (i, signs) in searched.iter().enumerate() {
+        for (k, (_, nu)) in signs.iter().enumerate() {
+            if nu.is_some() {
+                memory[2 * i + k] = nu.clone();
+            }
+        }
+    }
+    let bound = |i: usize| settings.margin * searched[i][0].0.max(searched[i][1].0);
     (0..g.rows())
-        .map(|i| g.negation(i).map_or(searched[i], |j| searched[j]))
+        .map(|i| bound(g.negation(i).unwrap_or(i)))
+        .collect()
+}
+
+/// The starts of a search without memory for component i and sign σ
+/// (`slot = 2i + [σ < 0]` seeds the random ones): the eigenvectors of the
+/// largest `σλ` of the quadratic part and their negatives, then random
+/// boundary points.
+fn cold_starts(
+    domain: &Domain,
+    settings: &OptimisedSettings,
+    slot: usize,
+    sign: f64,
+    eig: Option<&SymmetricEigen<f64, Dyn>>,
+) -> Vec<Vec<f64>> {
+    let mut starts = Vec::new();
+    for v in leading(eig, sign, settings.eigen_starts) {
+        let minus: Vec<f64> = v.iter().map(|x| -x).collect();
+        starts.push(domain.to_boundary(&v));
+        starts.push(domain.to_boundary(&minus));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ slot as u64);
+    for _ in 0..settings.random_starts {
+        let v: Vec<f64> = (0..domain.dim()).map(|_| normal(&mut rng)).collect();
+        starts.push(domain.to_boundary(&v));
+    }
+    starts
+}
+
+/// The starts of a search from a remembered maximiser: it, and the
+/// leading eigenvector of the quadratic part in the direction (±) where
+/// φ is larger.
+fn warm_starts<G: SmoothMap>(
+    search: &mut Remainder<'_, G>,
+    i: usize,
+    sign: f64,
+    eig: Option<&SymmetricEigen<f64, Dyn>>,
+    remembered: &[f64],
+) -> Vec<Vec<f64>> {
+    let mut starts = vec![remembered.to_vec()];
+    for v in leading(eig, sign, 1) {
+        let minus: Vec<f64> = v.iter().map(|x| -x).collect();
+        let (a, b) = (
+            search.domain.to_boundary(&v),
+            search.domain.to_boundary(&minus),
+        );
+        let higher = search.phi(i, sign, &a) >= search.phi(i, sign, &b);
+        starts.push(if higher { a } else { b });
+    }
+    starts
+}
+
+/// The `count` eigenvectors of the largest `sign · λ`.
+fn leading(eig: Option<&SymmetricEigen<f64, Dyn>>, sign: f64, count: usize) -> Vec<Vec<f64>> {
+    let Some(eig) = eig else {
+        return Vec::new();
+    };
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&p, &q| (sign * eig.eigenvalues[q]).total_cmp(&(sign * eig.eigenvalues[p])));
+    (order.iter().take(count))
+        .map(|&k| eig.eigenvectors.column(k).iter().copied().collect())
         .collect()
 }
 
@@ -201,15 +268,15 @@ impl<'a, G: SmoothMap> Remainder<'a, G> {
     /// Projected gradient ascent of `φ` from `nu`, with initial step `step`
     /// (the inverse curvature of the quadratic part), doubled after every
     /// accepted step and halved until a step increases φ; returns the
-    /// largest φ reached.
+    /// largest φ reached and where.
     fn ascend(
         &mut self,
         i: usize,
         sign: f64,
         mut nu: Vec<f64>,
         mut step: f64,
-        iterations: usize,
-    ) -> f64 {
+        (iterations, min_gain): (usize, f64),
+    ) -> (f64, Vec<f64>) {
         let mut phi = self.phi(i, sign, &nu);
         let mut grad = self.gradient(i, sign);
         for _ in 0..iterations {
@@ -227,19 +294,20 @@ impl<'a, G: SmoothMap> Remainder<'a, G> {
             let Some((trial, p)) = accepted else {
                 break;
             };
-            let g = self.gradient(i, sign);
             let moved = trial
                 .iter()
                 .zip(&nu)
                 .map(|(a, b)| (a - b).powi(2))
                 .sum::<f64>()
                 .sqrt();
-            (nu, phi, grad) = (trial, p, g);
-            step *= 2.0;
-            if moved < MIN_MOVE {
+            let gain = p - phi;
+            (nu, phi) = (trial, p);
+            if moved < MIN_MOVE || gain <= min_gain * phi.abs() {
                 break;
             }
+            grad = self.gradient(i, sign);
+            step *= 2.0;
         }
-        phi
+        (phi, nu)
     }
 }
