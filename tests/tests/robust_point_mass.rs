@@ -386,7 +386,7 @@ fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
         "the re-plans must gain time under noise too: {summary:?}"
     );
     assert!(
-        summary.arrival[2] <= open.arrival() * (1.0 + 1e-12),
+        summary.arrival[2] <= open.arrival() * (1.0 + 1e-10),
         "a run arrived after the first tube: {summary:?}"
     );
     assert!(

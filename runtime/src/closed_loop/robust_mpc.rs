@@ -16,7 +16,7 @@
 //! on it ([`crate::tube::verify`]); then the same again, tightened by that
 //! smaller tube. A new plan replaces the old one only if it
 //! passes on its own tube (every tightened constraint, `Q(T) ⪯ Q_T`, the
-//! containment) and arrives no later; otherwise the old plan, still valid,
+//! containment) and arrives no later (up to rounding); otherwise the old plan, still valid,
 //! goes on and the decision says why. So every law applied is one of a
 //! verified tube that contains the state, and the closed loop keeps the
 //! guarantee of the first tube while it can only gain time.
@@ -32,6 +32,11 @@ use crate::tube::verify::{Verdict, verify};
 use crate::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus};
 use crate::tube::zero_order::{feedback_law, tube_backoffs};
 
+/// A new plan that arrives later than the current one by no more than this
+/// fraction counts as arriving at the same time: near the end a re-plan
+/// reproduces the current plan, and only rounding tells them apart.
+const SAME_ARRIVAL: f64 = 1e-12;
+
 /// A verified plan: its centre's nodes, its law on each piece and the
 /// backoffs its tube needs at every sample.
 #[derive(Clone, Debug)]
@@ -42,15 +47,15 @@ struct TubePlan {
 }
 
 impl TubePlan {
-    /// The plan of `tube` (times from `start`) around `centre`.
-    fn new<M: Model>(
-        model: &M,
+    /// The plan of `tube` (times from `start`) around `centre`, with the
+    /// backoffs the tube needs.
+    fn new(
         spec: &OcpSpec,
         centre: Plan,
         mut tube: Tube,
+        backoffs: Backoffs,
         law: &[FeedbackPiece],
     ) -> Option<TubePlan> {
-        let backoffs = tube_backoffs(model, spec, &tube, law);
         tube.t.iter_mut().for_each(|t| *t += centre.start);
         let laws = TubeLaw::new(&tube, law, spec.steps_per_piece)?;
         Some(TubePlan {
@@ -126,7 +131,8 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             backoffs: None,
             ..spec.clone()
         };
-        let plan = TubePlan::new(model, &spec, Plan::of(&first.nominal), tube, &first.law)?;
+        let backoffs = tube_backoffs(model, &spec, &tube, &first.law);
+        let plan = TubePlan::new(&spec, Plan::of(&first.nominal), tube, backoffs, &first.law)?;
         Some(RobustMpc {
             model,
             spec,
@@ -172,7 +178,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
                         verdict.check, verdict.terminal, verdict.containment
                     ),
                 ));
-            } else if plan.centre.arrival() > arrival {
+            } else if plan.centre.arrival() > arrival * (1.0 + SAME_ARRIVAL) {
                 why = Some((
                     status,
                     format!(
@@ -221,11 +227,11 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             centre.time,
             &settings.lqr,
         );
-        let (tube, verdict) =
+        let checked =
             verify(self.model, &tail, settings, x, centre.time, &law, None).map_err(keep)?;
-        let plan = TubePlan::new(self.model, &tail, centre, tube, &law)
+        let plan = TubePlan::new(&tail, centre, checked.tube, checked.backoffs, &law)
             .ok_or_else(|| keep("its tube has a Q that is not positive definite".into()))?;
-        Ok((status, (plan, verdict)))
+        Ok((status, (plan, checked.verdict)))
     }
 }
 

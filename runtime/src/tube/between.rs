@@ -33,6 +33,7 @@
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, unpack};
 use super::propagate::{FeedbackPiece, Tube};
+use super::support::support;
 use crate::Model;
 use crate::rk4::{NominalOde, PieceOde, Rk4, Rk4Work};
 
@@ -204,12 +205,9 @@ impl<'m, M: Model> TubeRows<'m, M> {
         self.model.constraint_jac(q, &self.w0, &mut self.jac);
         for (i, ci) in c.iter().enumerate() {
             let g = &self.jac[i * ns..(i + 1) * ns];
-            let spread: f64 = (0..ns)
-                .map(|a| g[a] * (0..ns).map(|b| shape[a * ns + b] * g[b]).sum::<f64>())
-                .sum();
             at.centre.push(*ci);
             at.rate.push(g.iter().zip(&qdot).map(|(g, d)| g * d).sum());
-            at.tube.push(spread.max(0.0).sqrt());
+            at.tube.push(support(&shape, g));
         }
         at
     }

@@ -16,6 +16,7 @@ pub mod packed;
 pub mod propagate;
 pub mod refine;
 pub mod start;
+pub mod support;
 pub mod tightening;
 pub mod transcription;
 mod validate;

@@ -111,12 +111,12 @@ pub fn refine<M: Model>(
             time,
             sqp_iterations: result.iterations,
             kkt_residual: result.kkt_residual,
-            verdict: checked.as_ref().ok().map(|(_, v)| *v),
+            verdict: checked.as_ref().ok().map(|c| c.verdict),
         };
         outer(&entry);
         iterations.push(entry);
         let (tube, verdict, message) = match checked {
-            Ok((tube, verdict)) => (Some(tube), Some(verdict), String::new()),
+            Ok(c) => (Some(c.tube), Some(c.verdict), String::new()),
             Err(message) => (None, None, message),
         };
         let passes = verdict.is_some_and(|v| v.passes());

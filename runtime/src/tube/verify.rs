@@ -16,7 +16,7 @@
 use super::propagate::{FeedbackPiece, Tube};
 use super::zero_order::{ZeroOrderSettings, check, terminal_ratio, tube_backoffs, tube_of};
 use crate::Model;
-use crate::ocp::OcpSpec;
+use crate::ocp::{Backoffs, OcpSpec};
 
 /// A solution of (14) lies on its active rows, so its own tube meets them
 /// only up to the solver's feasibility and the integrators' difference:
@@ -43,9 +43,21 @@ impl Verdict {
     }
 }
 
-/// The tube of `law` (λ, κ per piece: `rates`, or by the trace rule) from `E(s0, Q(0))` over
-/// `time`, and its verdict; or why there is no tube (it diverges, or the
-/// bounder fails on it).
+/// A law's own tube, the backoffs it needs at every sample
+/// ([`tube_backoffs`]) and the verdict.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// The tube.
+    pub tube: Tube,
+    /// Its backoffs, rises included.
+    pub backoffs: Backoffs,
+    /// The law on it.
+    pub verdict: Verdict,
+}
+
+/// The tube of `law` (λ, κ per piece: `rates`, or by the trace rule) from
+/// `E(s0, Q(0))` over `time`, and its verdict; or why there is no tube (it
+/// diverges, or the bounder fails on it).
 pub fn verify<M: Model>(
     model: &M,
     spec: &OcpSpec,
@@ -54,14 +66,18 @@ pub fn verify<M: Model>(
     time: f64,
     law: &[FeedbackPiece],
     rates: Option<Vec<(f64, f64)>>,
-) -> Result<(Tube, Verdict), String> {
+) -> Result<Checked, String> {
     let tube = tube_of(model, spec, settings, s0, time, law, rates)?;
-    let needed = tube_backoffs(model, spec, &tube, law);
+    let backoffs = tube_backoffs(model, spec, &tube, law);
     let v_ref: Vec<Vec<f64>> = law.iter().map(|piece| piece.v_ref.clone()).collect();
     let verdict = Verdict {
-        check: check(model, spec, &tube.q, &v_ref, &needed),
+        check: check(model, spec, &tube.q, &v_ref, &backoffs),
         terminal: terminal_ratio(&tube, &settings.terminal),
         containment: tube.containment,
     };
-    Ok((tube, verdict))
+    Ok(Checked {
+        tube,
+        backoffs,
+        verdict,
+    })
 }

@@ -29,6 +29,7 @@ use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
 use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
 use super::start::RobustGuess;
+use super::support::support;
 use crate::Model;
 use crate::ocp::{
     Backoffs, Guess, NominalSolution, OcpSpec, PathConstraints, SpecError, piece_scales,
@@ -396,15 +397,6 @@ pub fn tube_backoffs<M: Model>(
     let steps = spec.steps_per_piece;
     let w0 = vec![0.0; M::NW];
     let mut cjac = vec![0.0; nc * ns];
-    let quad = |q: &[f64], g: &[f64]| -> f64 {
-        let mut v = 0.0;
-        for a in 0..ns {
-            for b in 0..ns {
-                v += g[a] * q[a * ns + b] * g[b];
-            }
-        }
-        v.max(0.0).sqrt()
-    };
     // At nodes only, the steps' interiors are not claimed.
     let rise = match spec.path_constraints {
         PathConstraints::Steps => rise(model, tube, law),
@@ -420,7 +412,7 @@ pub fn tube_backoffs<M: Model>(
         let omega = tube.omega_c_at(j);
         pieces.push(
             (0..nc)
-                .map(|i| quad(shape, &cjac[i * ns..(i + 1) * ns]) + omega[i] + rise.pieces[j][i])
+                .map(|i| support(shape, &cjac[i * ns..(i + 1) * ns]) + omega[i] + rise.pieces[j][i])
                 .collect(),
         );
         states.push(
@@ -437,7 +429,7 @@ pub fn tube_backoffs<M: Model>(
                 .map(|i| {
                     let row = &piece.gain[i * ns..(i + 1) * ns];
                     (k * steps..=(k + 1) * steps)
-                        .map(|j| quad(&tube.shape[j], row))
+                        .map(|j| support(&tube.shape[j], row))
                         .fold(0.0, f64::max)
                 })
                 .collect()
