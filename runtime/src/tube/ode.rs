@@ -95,10 +95,12 @@ struct Point {
     x: Vec<f64>,
     p: Vec<f64>,
     f: Vec<f64>,
-    /// A, B (unscaled), ∇²_z fᵢ for the nonlinear rows.
+    /// A, B (unscaled), ∇²_z fᵢ for the nonlinear rows (the Hessians only
+    /// once a derivative asks for them: [`TubeOde::prepare_hessians`]).
     a: Vec<f64>,
     b: Vec<f64>,
     hess: Vec<f64>,
+    hess_ready: bool,
     /// Q̃ (full), M, B̃, B̃ Q_w B̃ᵀ.
     q: Vec<f64>,
     m: Vec<f64>,
@@ -156,14 +158,13 @@ impl<'m, M: Model> TubeOde<'m, M> {
         self.at.x.clear();
     }
 
-    /// Evaluates A, B, the Hessians and the derived matrices at (x, p),
-    /// unless they are those of the last call.
+    /// Evaluates A, B and the derived matrices at (x, p), unless they are
+    /// those of the last call.
     fn prepare(&mut self, x: &[f64], p: &[f64]) {
         if self.at.x == x && self.at.p == p {
             return;
         }
         let TubeLayout { ns: n, nv, nw } = self.layout;
-        let nz = n + nw;
         let at = &mut self.at;
         at.x.clear();
         at.x.extend_from_slice(x);
@@ -175,7 +176,6 @@ impl<'m, M: Model> TubeOde<'m, M> {
             (&mut at.f, n),
             (&mut at.a, n * n),
             (&mut at.b, n * nw),
-            (&mut at.hess, M::HESSIAN_ROWS.len() * nz * nz),
             (&mut at.q, n * n),
             (&mut at.m, n * n),
             (&mut at.bs, n * nw),
@@ -186,7 +186,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
         self.model.dynamics(q, &w0, &mut at.f);
         self.model.jac_s(q, &w0, &mut at.a);
         self.model.jac_w(q, &w0, &mut at.b);
-        self.model.hessians(q, &w0, &mut at.hess);
+        at.hess_ready = false;
         unpack(n, &x[n..], &mut at.q);
         let d = &self.d;
         let u0 = self.layout.u0();
@@ -209,6 +209,20 @@ impl<'m, M: Model> TubeOde<'m, M> {
             for j in 0..n {
                 at.bqb[i * n + j] = (0..nw).map(|k| bq[i * nw + k] * at.bs[j * nw + k]).sum();
             }
+        }
+    }
+
+    /// [`Self::prepare`] and the Hessians `∇²_z fᵢ`, which the rate does
+    /// not need and cost more than the rest.
+    fn prepare_hessians(&mut self, x: &[f64], p: &[f64]) {
+        self.prepare(x, p);
+        let at = &mut self.at;
+        if !at.hess_ready {
+            let (n, nw) = (self.layout.ns, self.layout.nw);
+            at.hess
+                .resize(M::HESSIAN_ROWS.len() * (n + nw) * (n + nw), 0.0);
+            self.model.hessians(&x[..n], &vec![0.0; nw], &mut at.hess);
+            at.hess_ready = true;
         }
     }
 
@@ -290,7 +304,7 @@ impl<M: Model> PieceOde for TubeOde<'_, M> {
     /// sensitivity convention of a piece, columns `(x₀, p, T)`); `out` is
     /// nx × nc.
     fn tangents(&mut self, x: &[f64], p: &[f64], s: &[f64], nc: usize, out: &mut [f64]) {
-        self.prepare(x, p);
+        self.prepare_hessians(x, p);
         let l = self.layout;
         let (n, nw, nx, np) = (l.ns, l.nw, l.nx(), l.np());
         let nz = n + nw;
@@ -373,7 +387,7 @@ impl<M: Model> PieceOde for TubeOde<'_, M> {
 
     /// `(∂F/∂x)ᵀ k̄` into `gx` (nx) and `(∂F/∂p)ᵀ k̄` into `gp` (np).
     fn adjoint(&mut self, x: &[f64], p: &[f64], kbar: &[f64], gx: &mut [f64], gp: &mut [f64]) {
-        self.prepare(x, p);
+        self.prepare_hessians(x, p);
         let l = self.layout;
         let (n, nw) = (l.ns, l.nw);
         let nz = n + nw;
@@ -412,7 +426,7 @@ impl<M: Model> PieceOde for TubeOde<'_, M> {
 
     /// `∇²_{(x,p)} (k̄ᵀF)` ((nx + np)², row-major) into `out`.
     fn weighted_hessian(&mut self, x: &[f64], p: &[f64], kbar: &[f64], out: &mut [f64]) {
-        self.prepare(x, p);
+        self.prepare_hessians(x, p);
         let l = self.layout;
         let (n, nw, nx) = (l.ns, l.nw, l.nx());
         let nt = nx + l.np();
