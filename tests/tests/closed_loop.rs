@@ -1,13 +1,13 @@
 //! The closed loop on the case study: the nominal shrinking-horizon MPC
 //! follows its first plan when there is no noise, and under noise in W it
 //! breaks the glass (the strain exceeds τ between re-plans) — the paper's
-//! phenomenon, measured; the robust MPC keeps its bounds in a run whose
-//! re-plans turn θ₃ at its bound between two samples. The tube law's
-//! campaign is in `tube_invariance.rs`.
+//! phenomenon, measured; the robust MPC keeps its tubes and every bound in
+//! 100 runs of every kind of noise and gains time over its first tube. The
+//! tube law's campaign is in `tube_invariance.rs`.
 
 mod common;
 
-use vitrum::closed_loop::{ClosedLoop, Noise, NominalMpc, RobustMpc, Summary, campaign};
+use vitrum::closed_loop::{ClosedLoop, Noise, NominalMpc, RobustMpc, Summary, TubeLaw, campaign};
 use vitrum::ocp::{NominalSolution, OcpSpec, solve_nominal};
 use vitrum::scenario::Scenario;
 use vitrum::sqp::SqpStatus;
@@ -130,31 +130,41 @@ fn the_nominal_mpc_breaks_the_glass_under_noise() {
     assert!(summary.max_measure_ratio > 1.0 && summary.piece_violating_runs == breaking.len());
 }
 
-/// The robust MPC keeps θ₃'s bound in run 194 of `vitrum simulate
-/// --controller robust --runs 200` (the greedy adversary, seed 0), where a
-/// re-plan's tube rides θ₃'s lower bound while θ̇₃ turns from −4.2 to
-/// +4.7 rad/s within one RK4 step, so that its centre dips between the
-/// samples that hold the bound: the rows' rises between the samples
+/// The robust MPC on the case study under noise in W: over runs 100–199 of
+/// `vitrum simulate --controller robust --runs 200` (seed 0, every kind of
+/// noise), no run leaves the tube it is in, violates a bound or fails, none
+/// arrives after the first tube's law, and the median run arrives earlier.
+/// Among them is run 194 (the greedy adversary), where a re-plan's tube
+/// rides θ₃'s lower bound while θ̇₃ turns from −4.2 to +4.7 rad/s within one
+/// RK4 step, so that its centre dips between the samples that hold the
+/// bound: the rows' rises between the samples
 /// ([`vitrum::tube::between`]) keep the run inside (without them it
 /// crosses by 3.05e-4 rad, bench/README.md).
 #[test]
-fn the_robust_mpc_holds_theta3s_bound_where_its_tubes_turn_between_samples() {
+fn the_robust_mpc_keeps_its_tubes_and_the_glass_in_100_runs() {
     let (model, spec, settings, first) = common::case_study_tube();
     let tube = first.tube.as_ref().unwrap();
     let plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
     let mpc = RobustMpc::new(&model, &spec, &settings, &first).unwrap();
-    let run = campaign(&plant, &mpc, &Noise::MIXED, 194..195, 0, |_| {}).remove(0);
-    assert_eq!(Noise::MIXED[194 % Noise::MIXED.len()], Noise::Greedy);
-    eprintln!("{:?}\n{:?}", run.violations, run.messages);
-    assert_eq!(
-        (run.error, run.excursion.is_some_and(|e| e <= 1.0)),
-        (None, true)
-    );
-    assert!(run.replans > 0, "{:?}", run.messages);
+    let law = TubeLaw::new(tube, &first.law, spec.steps_per_piece).unwrap();
+    let runs = campaign(&plant, &mpc, &Noise::MIXED, 100..200, 0, |_| {});
+    let summary = Summary::of(&runs);
+    eprintln!("{summary:?}");
     assert!(
-        run.violations.worst() <= 0.0,
-        "{:?}: {:?}",
-        run.violations,
-        run.messages
+        summary.tube_escapes == 0 && summary.violating_runs == 0 && summary.failed_runs == 0,
+        "{summary:?}"
+    );
+    assert!(
+        summary.arrival[2] <= law.arrival() * (1.0 + 1e-10)
+            && summary.arrival[1] < 0.995 * law.arrival(),
+        "the re-plans must gain time and never lose it: {summary:?} against {}",
+        law.arrival()
+    );
+    let turning = &runs[94];
+    assert_eq!(
+        (turning.noise, turning.replans > 0),
+        (Noise::Greedy, true),
+        "{:?}",
+        turning.messages
     );
 }
