@@ -159,7 +159,7 @@ fn all<S: Scalar>(m: &M, x: f64, acc: &mut Vec<S>) {
     out(np * ns, &|o| m.constraint_jac(&s, &w, o));
     out(np * nz * nz, &|o| m.constraint_hessians(&s, &w, o));
     out(nm, &|o| m.measures(&s, &w, o));
-    out(nm, &|o| m.bounds(&s, &w, o));
+    out(nm, &|o| m.measure_bounds(&s, &w, o));
     out(nl, &|o| m.loads(&s, &w, o));
     out(nl, &|o| m.load_integrands(&s, &w, &r, o));
 }

@@ -343,7 +343,7 @@ fn pose<M: Model>(model: &M, t: f64, s: &[f64]) -> Pose {
 fn measure_curve<M: Model>(model: &M, run: &Run, k: usize) -> Vec<(f64, f64)> {
     let w0 = vec![0.0; M::NW];
     let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.bounds(&vec![0.0; M::NS], &w0, &mut bounds);
+    model.measure_bounds(&vec![0.0; M::NS], &w0, &mut bounds);
     let scale = if bounds.iter().any(|b| b.abs() >= 1e3) {
         1e-3
     } else {

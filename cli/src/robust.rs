@@ -365,7 +365,7 @@ fn measures_at<M: Model>(model: &M, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let w0 = vec![0.0; M::NW];
     let (mut m, mut b) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
     model.measures(q, &w0, &mut m);
-    model.bounds(q, &w0, &mut b);
+    model.measure_bounds(q, &w0, &mut b);
     (m, b)
 }
 

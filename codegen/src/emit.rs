@@ -11,7 +11,7 @@
 
 use crate::functions::{Function, ModelFunctions};
 use crate::graph::Node;
-use crate::model::Model;
+use crate::model::SymbolicModel;
 use std::fmt::Write as _;
 
 /// The runtime path generated code uses.
@@ -21,7 +21,7 @@ const RT: &str = "::vitrum::__private";
 ///
 /// `spec_path`, when given, is embedded with `include_str!` so that Cargo
 /// rebuilds the calling crate when the spec changes.
-pub fn emit_model(model: &Model, fns: &ModelFunctions, spec_path: Option<&str>) -> String {
+pub fn emit_model(model: &SymbolicModel, fns: &ModelFunctions, spec_path: Option<&str>) -> String {
     let name = &model.name;
     let params = format!("{name}Params");
     let module = format!("__vitrum_{name}");
@@ -169,7 +169,7 @@ fn emit_call(w: &mut String, fns: &ModelFunctions) {
     );
 }
 
-fn emit_params(w: &mut String, model: &Model, params: &str) {
+fn emit_params(w: &mut String, model: &SymbolicModel, params: &str) {
     let _ = writeln!(
         w,
         "/// Parameters of the `{}` model; the defaults are the spec's values.",
@@ -241,7 +241,7 @@ pub const PART_SIZE: usize = 1500;
 /// Constants and inputs are written inline where used; every other slot is
 /// a `let`. A tape longer than [`PART_SIZE`] becomes a chain of `name_partK`
 /// functions; slots used after their own part travel in an array `t`.
-fn emit_function(w: &mut String, model: &Model, f: &Function, params: &str) {
+fn emit_function(w: &mut String, model: &SymbolicModel, f: &Function, params: &str) {
     let (ns, nw) = (model.ns(), model.nw());
     let nodes = f.tape.nodes();
     let ops: Vec<usize> = (0..nodes.len()).filter(|&i| !is_leaf(nodes[i])).collect();
@@ -317,7 +317,7 @@ fn is_leaf(node: Node) -> bool {
 /// The body of part `k`: its `let`s, its writes to `t`, and the outputs it defines.
 fn emit_part(
     w: &mut String,
-    model: &Model,
+    model: &SymbolicModel,
     f: &Function,
     part_of: &[usize],
     shared: &[Option<usize>],

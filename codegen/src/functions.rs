@@ -7,7 +7,7 @@
 
 use crate::diff;
 use crate::graph::{Id, Node};
-use crate::model::{Dynamics, Model};
+use crate::model::{Dynamics, SymbolicModel};
 use crate::symbols::{Sym, vars};
 use crate::tape::Tape;
 
@@ -32,7 +32,7 @@ impl Function {
 }
 
 /// Variables in tape-input order: s, w, parameters (then r, if `point`).
-pub fn inputs(model: &Model, point: bool) -> Vec<u32> {
+pub fn inputs(model: &SymbolicModel, point: bool) -> Vec<u32> {
     let mut v = vars(Sym::Coord, model.coordinates.len);
     v.extend(vars(Sym::Velocity, model.velocities()));
     v.extend(vars(Sym::Input, model.inputs.len));
@@ -45,7 +45,7 @@ pub fn inputs(model: &Model, point: bool) -> Vec<u32> {
 }
 
 /// The variables of `z = (s, w)`.
-fn z_vars(model: &Model) -> Vec<u32> {
+fn z_vars(model: &SymbolicModel) -> Vec<u32> {
     let mut v = inputs(model, false);
     v.truncate(model.ns() + model.nw());
     v
@@ -73,7 +73,7 @@ impl ModelFunctions {
 }
 
 /// Builds every function of `model`.
-pub fn model_functions(model: &mut Model) -> ModelFunctions {
+pub fn model_functions(model: &mut SymbolicModel) -> ModelFunctions {
     let (ns, nw, nq) = (model.ns(), model.nw(), model.nq());
     let s_vars = inputs(model, false)[..ns].to_vec();
     let w_vars = vars(Sym::Disturbance, nw);
@@ -140,7 +140,7 @@ pub fn model_functions(model: &mut Model) -> ModelFunctions {
         ("constraint_jac", format!("`∂c/∂s` of the pieces (rows of {ns})."), cjac, false),
         ("constraint_hessians", format!("`∇²_z c` of each piece ({nz}×{nz} blocks)."), chess, false),
         ("measures", "Each constraint's quantity as written (with `abs`), in `MEASURES` order.".into(), measures, false),
-        ("bounds", "Each constraint's bound, in `MEASURES` order.".into(), bounds, false),
+        ("measure_bounds", "Each constraint's bound, in `MEASURES` order.".into(), bounds, false),
         ("loads", "Per payload: `[F, M]` (world frame, M about the clamp point).".into(), loads, false),
         (
             "load_integrands",

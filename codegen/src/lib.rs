@@ -2,7 +2,7 @@
 //!
 //! A model spec (`docs/spec-language.md`) is parsed ([`spec::parse_str`]),
 //! lowered to expressions in one hash-consed DAG ([`spec::lower`] →
-//! [`Model`]), differentiated ([`diff`]), cut into straight-line functions
+//! [`SymbolicModel`]), differentiated ([`diff`]), cut into straight-line functions
 //! ([`functions`] → [`Tape`]s) and emitted as Rust ([`emit`]). Everything here
 //! is an ordinary library: the proc macros in `vitrum-macros` are thin
 //! wrappers, and tests and `vitrum expand` call the same code.
@@ -21,14 +21,14 @@ pub mod value;
 
 pub use functions::{Function, ModelFunctions, model_functions};
 pub use graph::{Graph, Id, Node};
-pub use model::Model;
+pub use model::SymbolicModel;
 pub use tape::Tape;
 
 /// A spec, lowered, with its functions built.
 #[derive(Clone, Debug)]
 pub struct Compiled {
     /// The lowered model.
-    pub model: Model,
+    pub model: SymbolicModel,
     /// Its generated functions.
     pub functions: ModelFunctions,
 }
@@ -51,7 +51,7 @@ pub fn compile_tokens(tokens: proc_macro2::TokenStream) -> Result<Compiled, spec
     compiled(spec::lower(&spec::parse_tokens(tokens)?)?)
 }
 
-fn compiled(mut model: Model) -> Result<Compiled, spec::Diagnostics> {
+fn compiled(mut model: SymbolicModel) -> Result<Compiled, spec::Diagnostics> {
     let functions = model_functions(&mut model);
     Ok(Compiled { model, functions })
 }

@@ -88,9 +88,10 @@ pub struct ArrayName {
     pub len: usize,
 }
 
-/// Everything a spec defines, lowered.
+/// Everything a spec defines, lowered to expression graphs (the runtime's
+/// `vitrum::Model` is the trait the generated code implements).
 #[derive(Clone, Debug)]
-pub struct Model {
+pub struct SymbolicModel {
     /// The model's name (the generated type).
     pub name: String,
     /// The graph holding every expression below.
@@ -124,7 +125,7 @@ pub struct Model {
     pub constraints: Vec<Constraint>,
 }
 
-impl Model {
+impl SymbolicModel {
     /// Number of inputs (the runtime's controls v), NQ: one per coordinate
     /// of a mechanism.
     pub fn nq(&self) -> usize {

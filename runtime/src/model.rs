@@ -110,8 +110,8 @@ pub trait Model: Sync {
     fn constraint_hessians<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// The constraints' quantities as written (e.g. σx with its `abs`).
     fn measures<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
-    /// The constraints' bounds.
-    fn bounds<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
+    /// The bound of each measure (in `MEASURES` order).
+    fn measure_bounds<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// Per payload `[F, M]` (6): world frame, M about the clamp point.
     fn loads<S: Scalar>(&self, s: &[S], w: &[S], out: &mut [S]);
     /// Per payload, the integrands of `[F, M]` at body point r (6).

@@ -436,7 +436,7 @@ impl Check for PiecesOfConstraints {
         for z in d.points(14, 2000) {
             let pieces = at(m, M::constraints, np)(&z);
             let measures = at(m, M::measures, nm)(&z);
-            let bounds = at(m, M::bounds, nm)(&z);
+            let bounds = at(m, M::measure_bounds, nm)(&z);
             for k in 0..nm {
                 let gap = bounds[k] - measures[k];
                 if gap.abs() <= 1e-9 * bounds[k].abs().max(1.0) {

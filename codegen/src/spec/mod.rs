@@ -3,7 +3,7 @@
 //! A spec (`model Name { … }`, Rust-token syntax) declares coordinates,
 //! inputs, an optional disturbance, parameters, `let`s, bodies, box payloads
 //! and constraints; [`parse_str`] / [`parse_tokens`] turn it into an
-//! [`ast::Spec`] and [`lower`] into a [`Model`](crate::Model), collecting every
+//! [`ast::Spec`] and [`lower`] into a [`SymbolicModel`](crate::SymbolicModel), collecting every
 //! error as a [`Diagnostic`]. The user documentation of the language — every
 //! item, field, expression form, built-in and type rule, the abs-sum lowering
 //! of constraints, and what the generated type offers — is

@@ -139,7 +139,7 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
             return None;
         }
         let mut measure_bounds = vec![0.0; M::MEASURES.len()];
-        model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut measure_bounds);
+        model.measure_bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut measure_bounds);
         Some(ClosedLoop {
             model,
             spec,

@@ -352,7 +352,7 @@ pub(crate) fn constraints_hold<M: Model>(r: &mut impl Report, model: &M, name: &
     model.constraints(s, &w, &mut c);
     let (mut measure, mut bound) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
     model.measures(s, &w, &mut measure);
-    model.bounds(s, &w, &mut bound);
+    model.measure_bounds(s, &w, &mut bound);
     // A constraint's pieces are adjacent: report each violated one once.
     let pieces: Vec<usize> = (0..c.len()).collect();
     let constraint = |k: usize| M::PIECE_MEASURES[k];

@@ -45,7 +45,7 @@ pub(super) struct PathRows {
 /// fraction of the strength.
 pub fn piece_scales<M: Model>(model: &M) -> Vec<f64> {
     let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
+    model.measure_bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
     M::PIECE_MEASURES
         .iter()
         .map(|&k| {

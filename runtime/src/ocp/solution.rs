@@ -180,7 +180,7 @@ pub(crate) fn solve_valid<M: Model>(
     let node_t = (0..=n).map(|k| time * k as f64 / n as f64).collect();
     let max_defect = defects(model, &nlp.rk4(), &node_s, &node_v, time);
     let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.bounds(&vec![0.0; ns], &vec![0.0; M::NW], &mut bounds);
+    model.measure_bounds(&vec![0.0; ns], &vec![0.0; M::NW], &mut bounds);
     let fine_rk4 = Rk4 {
         steps: spec.steps_per_piece * substeps,
         h: nlp.rk4().h / substeps as f64,

@@ -5,14 +5,14 @@
 use super::Lowerer;
 use crate::graph::Id;
 use crate::mechanics;
-use crate::model::{Constraint, DisturbanceTarget, Dynamics, Model, PayloadLoads, Piece};
+use crate::model::{Constraint, DisturbanceTarget, Dynamics, PayloadLoads, Piece, SymbolicModel};
 use crate::spec::ast::{Item, Spec};
 use crate::spec::diagnostic::Diagnostics;
 use crate::symbols::Sym;
 
 impl Lowerer {
     /// Assembles a mechanism once every item is lowered.
-    pub(super) fn mechanics(mut self, spec: &Spec) -> Result<Model, Diagnostics> {
+    pub(super) fn mechanics(mut self, spec: &Spec) -> Result<SymbolicModel, Diagnostics> {
         let whole = spec.name.span();
         let n = self.coordinates.as_ref().map_or(0, |c| c.len);
         if self.coordinates.is_none() {
@@ -156,7 +156,7 @@ impl Lowerer {
         for (_, p, _, _) in &self.payloads {
             points.extend(p.corners(&mut self.g));
         }
-        let model = Model {
+        let model = SymbolicModel {
             name: spec.name.to_string(),
             graph: self.g,
             dynamics: Dynamics::Mechanical,

@@ -13,7 +13,7 @@
 
 use super::Lowerer;
 use crate::graph::{Id, Node};
-use crate::model::{DisturbanceTarget, Dynamics, Model};
+use crate::model::{DisturbanceTarget, Dynamics, SymbolicModel};
 use crate::spec::ast::{Derivative, Item, Spec};
 use crate::spec::diagnostic::Diagnostics;
 use crate::symbols::Sym;
@@ -75,7 +75,7 @@ impl Lowerer {
 
     /// Assembles a model with `states` once every item is lowered: every
     /// state has its equation, nothing of a mechanism is declared.
-    pub(super) fn explicit_dynamics(mut self, spec: &Spec) -> Result<Model, Diagnostics> {
+    pub(super) fn explicit_dynamics(mut self, spec: &Spec) -> Result<SymbolicModel, Diagnostics> {
         for item in &spec.items {
             let (span, what) = match item {
                 Item::Body(b) => (b.name.span(), "bodies"),
@@ -122,7 +122,7 @@ impl Lowerer {
             .chain((0..inputs.len as u32).map(|j| equation(Sym::Input(j))))
             .collect();
         let nq = inputs.len;
-        Ok(Model {
+        Ok(SymbolicModel {
             name: spec.name.to_string(),
             graph: self.g,
             dynamics: Dynamics::Explicit,

@@ -1,4 +1,4 @@
-//! Lowering a parsed spec to a [`Model`], stage by stage: names and
+//! Lowering a parsed spec to a [`SymbolicModel`], stage by stage: names and
 //! parameters (here), bodies and payloads ([`bodies`]), constraints split
 //! into smooth pieces ([`constraint`]), then the Euler–Lagrange dynamics
 //! ([`dynamics`]) or, for a model with `states`, the equations as written
@@ -17,7 +17,7 @@ use super::ast::{self, ArrayDecl, Item, Spec};
 use super::diagnostic::Diagnostics;
 use crate::graph::{Graph, Id};
 use crate::mechanics::RigidBody;
-use crate::model::{ArrayName, Constraint, DisturbanceTarget, Model, Parameter};
+use crate::model::{ArrayName, Constraint, DisturbanceTarget, Parameter, SymbolicModel};
 use crate::payload::BoxPayload;
 use crate::symbols::{Sym, vars};
 use crate::tape::Tape;
@@ -74,7 +74,7 @@ pub(super) struct Lowerer {
 }
 
 /// Lowers a parsed spec; every error is collected.
-pub fn lower(spec: &Spec) -> Result<Model, Diagnostics> {
+pub fn lower(spec: &Spec) -> Result<SymbolicModel, Diagnostics> {
     let mut l = Lowerer {
         g: Graph::new(),
         diags: Diagnostics::new(),
