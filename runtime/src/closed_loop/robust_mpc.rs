@@ -10,8 +10,9 @@
 //!
 //! A re-plan is a few steps of the zero-order scheme
 //! ([`crate::tube::zero_order`]), warm-started: the nominal OCP on the
-//! pieces left, tightened by the old tube's backoffs (times `1 + margin`)
-//! and solved from the old plan's tail ([`super::replan`]); the LQR law
+//! pieces left, tightened by the old tube's backoffs (times
+//! [`RobustMpc::first_backoffs`] and `1 + margin`) and solved from the old
+//! plan's tail ([`super::replan`]); the LQR law
 //! along its optimum; that law's own tube from `E(x, εI)`, with Ω bounded
 //! on it ([`crate::tube::verify`]); then the same again, tightened by that
 //! smaller tube. A new plan replaces the old one only if it
@@ -96,6 +97,15 @@ pub struct RobustMpc<'m, M: Model> {
     pub replan_every: usize,
     /// Zero-order steps per re-plan (≥ 1; [`Self::replan`]).
     pub iterations: usize,
+    /// The first step of a re-plan is tightened by the current tube's
+    /// backoffs times this (and `1 + margin`): the new tube starts at
+    /// `E(x, εI)`, smaller than the current tube, which grew from an
+    /// earlier one, so the current backoffs overstate what it needs, and
+    /// from a state that the noise pushed towards a bound they make the
+    /// re-solve infeasible. The verdict on the new plan's own tube, not
+    /// this guess, is what keeps the guarantee (bench/README.md, "The
+    /// first step of a robust re-plan").
+    pub first_backoffs: f64,
 }
 
 // Not derived: that would ask `M: Clone`, and the model is borrowed.
@@ -146,6 +156,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             min_pieces: (M::NS - 1).div_ceil(M::NQ),
             replan_every: 1,
             iterations: 2,
+            first_backoffs: 0.9,
         })
     }
 
@@ -153,7 +164,8 @@ impl<'m, M: Model> RobustMpc<'m, M> {
     /// arrives no later than the current one, and how its nominal solve
     /// ended; or why there is none. Runs up to [`Self::iterations`]
     /// zero-order steps: the first tightened by the current tube's
-    /// backoffs, each next by the tube of the one before.
+    /// backoffs times [`Self::first_backoffs`], each next by the tube of
+    /// the one before.
     fn replan(&self, t: f64, x: &[f64]) -> Replan<TubePlan> {
         let steps = self.spec.steps_per_piece;
         let factor = 1.0 + self.settings.margin;
@@ -161,12 +173,14 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         let mut why = None;
         let (mut from, mut next) = (&self.plan, self.next);
         let mut last;
+        let mut scale = self.first_backoffs;
         for _ in 0..self.iterations.max(1) {
-            let backoffs = from.tail_backoffs(next, steps, factor);
+            let backoffs = from.tail_backoffs(next, steps, scale * factor);
             let (status, (plan, verdict)) = match self.step(t, x, &from.centre, next, backoffs) {
                 Ok(step) => step,
                 Err(e) => return best.ok_or(e),
             };
+            scale = 1.0;
             let arrival = best
                 .as_ref()
                 .map_or(self.plan.centre.arrival(), |(_, b)| b.centre.arrival());
