@@ -155,6 +155,10 @@ fn the_robust_mpc_keeps_its_tubes_and_the_glass_in_100_runs() {
         "{summary:?}"
     );
     assert!(
+        runs.iter().all(|r| r.excursion.is_some_and(|e| e <= 1.0)),
+        "a run has no excursion on record: {summary:?}"
+    );
+    assert!(
         summary.arrival[2] <= law.arrival() * (1.0 + 1e-10)
             && summary.arrival[1] < 0.995 * law.arrival(),
         "the re-plans must gain time and never lose it: {summary:?} against {}",

@@ -17,8 +17,8 @@
 //! on it ([`crate::tube::verify`]); then the same again, tightened by that
 //! smaller tube. A new plan replaces the old one only if it
 //! passes on its own tube (every tightened constraint, `Q(T) ⪯ Q_T`, the
-//! containment) and arrives no later (up to rounding); otherwise the old plan, still valid,
-//! goes on and the decision says why. So every law applied is one of a
+//! containment) and arrives no later (up to rounding); otherwise the old
+//! plan, still valid, goes on and the decision says why. So every law applied is one of a
 //! verified tube that contains the state, and the closed loop keeps the
 //! guarantee of the first tube while it can only gain time.
 
@@ -101,10 +101,10 @@ pub struct RobustMpc<'m, M: Model> {
     /// backoffs times this (and `1 + margin`): the new tube starts at
     /// `E(x, εI)`, smaller than the current tube, which grew from an
     /// earlier one, so the current backoffs overstate what it needs, and
-    /// from a state that the noise pushed towards a bound they make the
-    /// re-solve infeasible. The verdict on the new plan's own tube, not
-    /// this guess, is what keeps the guarantee (bench/README.md, "The
-    /// first step of a robust re-plan").
+    /// from a state that the noise pushed towards a bound the re-solve
+    /// often fails with them. Any positive value keeps the guarantee,
+    /// which comes from the verdict on the new plan's own tube, not from
+    /// this guess (bench/README.md, "The first step of a robust re-plan").
     pub first_backoffs: f64,
 }
 

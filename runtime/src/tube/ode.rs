@@ -89,7 +89,8 @@ pub struct TubeOde<'m, M: Model> {
     at: Point,
 }
 
-/// What every derivative needs at one (x, p), computed once by `prepare`.
+/// What every derivative needs at one (x, p), computed once by `prepare`
+/// (the Hessians by `prepare_hessians`).
 #[derive(Default)]
 struct Point {
     x: Vec<f64>,

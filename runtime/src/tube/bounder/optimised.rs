@@ -13,6 +13,9 @@
 //! `½σνᵀAν`), its eigenvectors of largest `σλ` and their negatives (the
 //! cubic and higher terms are odd or even, so both signs are tried), and
 //! seeded random points on the boundary (every block on its unit sphere).
+//! A search with a remembered maximiser ([`Maximisers`](super::Maximisers))
+//! starts from it and from the leading eigenvector only, in the sign
+//! where φ starts higher.
 
 use super::domain::Domain;
 use super::map::SmoothMap;
@@ -32,23 +35,27 @@ pub struct OptimisedSettings {
     /// size, nothing proves it is enough.
     pub margin: f64,
     /// Starts at eigenvectors of the point Hessian per component and sign
-    /// (each also negated).
+    /// (each also negated), without a remembered maximiser; with one, the
+    /// leading eigenvector (if this is ≥ 1).
     pub eigen_starts: usize,
-    /// Seeded random boundary starts per component and sign.
+    /// Seeded random boundary starts per component and sign, without a
+    /// remembered maximiser (none with one).
     pub random_starts: usize,
     /// Ascent steps per start.
     pub iterations: usize,
     /// An ascent stops at a step that raises φ by no more than this
-    /// fraction of φ: the margin covers far more than what such steps
-    /// could still add.
+    /// fraction of φ. Nothing bounds what later steps would still add; on
+    /// the case study's tube 10⁻⁶ finds the maxima of the search without
+    /// it to 4·10⁻⁶ (bench/README.md, "Remembered maximisers").
     pub min_gain: f64,
     /// Seed of the random starts.
     pub seed: u64,
 }
 
-/// The default search: on the youBot's tubes the wider search of
-/// `models/benches/bounder.rs` (3 eigenvector and 6 random starts, 60
-/// steps) finds the same maxima (bench/README.md).
+/// The default search: on the random tubes of `models/benches/bounder.rs`
+/// a wider search (3 eigenvector and 6 random starts, 60 steps) finds the
+/// same maxima to 6 digits; on the case study's robust tube, to 0.983
+/// without memory and 0.9976 with it (bench/README.md).
 impl Default for OptimisedSettings {
     fn default() -> Self {
         OptimisedSettings {
@@ -105,7 +112,13 @@ pub(super) fn bound_rows<G: SmoothMap>(
                 let slot = 2 * i + usize::from(sign < 0.0);
                 let remembered = memory[slot].as_ref().filter(|nu| nu.len() == n);
                 let starts = match remembered {
-                    Some(nu) => warm_starts(&mut search, i, sign, eig.as_ref(), nu),
+                    Some(nu) => warm_starts(
+                        &mut search,
+                        i,
+                        sign,
+                        (eig.as_ref(), settings.eigen_starts),
+                        nu,
+                    ),
                     None => cold_starts(domain, settings, slot, sign, eig.as_ref()),
                 };
                 let curvature = eig.as_ref().map_or(0.0, |e| e.eigenvalues.amax());
@@ -163,18 +176,18 @@ fn cold_starts(
     starts
 }
 
-/// The starts of a search from a remembered maximiser: it, and the
-/// leading eigenvector of the quadratic part in the direction (±) where
-/// φ is larger.
+/// The starts of a search from a remembered maximiser: it, and (if
+/// `eigen_starts ≥ 1`) the leading eigenvector of the quadratic part in
+/// the direction (±) where φ is larger.
 fn warm_starts<G: SmoothMap>(
     search: &mut Remainder<'_, G>,
     i: usize,
     sign: f64,
-    eig: Option<&SymmetricEigen<f64, Dyn>>,
+    (eig, eigen_starts): (Option<&SymmetricEigen<f64, Dyn>>, usize),
     remembered: &[f64],
 ) -> Vec<Vec<f64>> {
     let mut starts = vec![remembered.to_vec()];
-    for v in leading(eig, sign, 1) {
+    for v in leading(eig, sign, eigen_starts.min(1)) {
         let minus: Vec<f64> = v.iter().map(|x| -x).collect();
         let (a, b) = (
             search.domain.to_boundary(&v),

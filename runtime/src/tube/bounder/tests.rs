@@ -340,6 +340,41 @@ fn factor_inflation_is_one_up_to_rounding() {
     }
 }
 
+/// Along a sequence of nearby domains (the centre and the shape drifting,
+/// as along a tube), the searches that start from the last maximisers
+/// find every sampled remainder, and the memory holds a maximiser in the
+/// domain for each sign.
+#[test]
+fn remembered_searches_find_the_maxima_of_drifting_domains() {
+    let mut r = ChaCha8Rng::seed_from_u64(5);
+    let settings = OptimisedSettings {
+        margin: 1.0,
+        ..OptimisedSettings::default()
+    };
+    let p0 = random_spd(&mut r, 3);
+    let mut memory = Vec::new();
+    for k in 0..40 {
+        let t = k as f64 / 40.0;
+        let centre = [1.5 * (3.0 * t).cos(), 1.0 - 2.0 * t, 0.5 + 2.0 * t];
+        let p: Vec<f64> = p0.iter().map(|v| v * (1.0 + t)).collect();
+        let domain = Domain::new(("centre", centre.to_vec()), &[("shape", &p)]).unwrap();
+        let found = optimised::bound_rows(&ProductCos, &domain, &settings, &mut memory)[0];
+        let sampled = sampled_sup(&ProductCos, &domain, 20_000, &mut r)[0];
+        assert!(
+            found >= sampled * (1.0 - 1e-9),
+            "domain {k}: remembered search {found} < sample {sampled}"
+        );
+        assert_eq!(memory.len(), 2);
+        for nu in memory
+            .iter()
+            .map(|m| m.as_ref().expect("a maximiser per sign"))
+        {
+            let norm = nu.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!(norm <= 1.0 + 1e-12, "domain {k}: ‖ν‖ = {norm}");
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_an_error() {
     let map = ProductCos;
@@ -387,6 +422,14 @@ fn bad_input_is_an_error() {
             Err(BoundError::WrongSize { .. })
         ));
     }
+    let negative_gain = Bounder::Optimised(OptimisedSettings {
+        min_gain: -1.0,
+        ..OptimisedSettings::default()
+    });
+    assert!(matches!(
+        negative_gain.bound_map(&map, &c, &[&spd]),
+        Err(BoundError::InvalidSettings(_))
+    ));
     let low_margin = Bounder::optimised(0.9);
     assert!(matches!(
         low_margin.bound_map(&map, &c, &[&spd]),
