@@ -148,22 +148,7 @@ fn the_robust_mpc_keeps_its_tubes_and_the_glass_in_100_runs() {
     let mpc = RobustMpc::new(&model, &spec, &settings, &first).unwrap();
     let law = TubeLaw::new(tube, &first.law, spec.steps_per_piece).unwrap();
     let runs = campaign(&plant, &mpc, &Noise::MIXED, 100..200, 0, |_| {});
-    let summary = Summary::of(&runs);
-    eprintln!("{summary:?}");
-    assert!(
-        summary.tube_escapes == 0 && summary.violating_runs == 0 && summary.failed_runs == 0,
-        "{summary:?}"
-    );
-    assert!(
-        runs.iter().all(|r| r.excursion.is_some_and(|e| e <= 1.0)),
-        "a run has no excursion on record: {summary:?}"
-    );
-    assert!(
-        summary.arrival[2] <= law.arrival() * (1.0 + 1e-10)
-            && summary.arrival[1] < 0.995 * law.arrival(),
-        "the re-plans must gain time and never lose it: {summary:?} against {}",
-        law.arrival()
-    );
+    common::assert_the_robust_mpc_keeps_its_promise(&runs, law.arrival());
     let turning = &runs[94];
     assert_eq!(
         (turning.noise, turning.replans > 0),

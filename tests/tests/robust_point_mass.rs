@@ -11,7 +11,7 @@
 
 mod common;
 
-use vitrum::closed_loop::{ClosedLoop, Noise, RobustMpc, Summary, TubeLaw};
+use vitrum::closed_loop::{ClosedLoop, Noise, RobustMpc, TubeLaw};
 use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
@@ -375,19 +375,10 @@ fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
     );
 
     let runs = common::campaign_of(&model, &spec, &mpc, period, &s, 100, 11);
-    let summary = Summary::of(&runs);
-    eprintln!("{summary:?}");
+    let summary = common::assert_the_robust_mpc_keeps_its_promise(&runs, open.arrival());
     assert!(
-        summary.tube_escapes == 0 && summary.violating_runs == 0 && summary.failed_runs == 0,
-        "{summary:?}"
-    );
-    assert!(
-        summary.replans >= summary.runs && summary.arrival[1] < 0.995 * open.arrival(),
-        "the re-plans must gain time under noise too: {summary:?}"
-    );
-    assert!(
-        summary.arrival[2] <= open.arrival() * (1.0 + 1e-10),
-        "a run arrived after the first tube: {summary:?}"
+        summary.replans >= summary.runs,
+        "the re-plans must be used under noise too: {summary:?}"
     );
     assert!(
         summary.max_excursion > Some(0.05),

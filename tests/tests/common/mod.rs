@@ -206,3 +206,29 @@ pub fn case_study_tube() -> (
     assert_eq!(solved.status, ZeroOrderStatus::Solved, "{}", solved.message);
     (model, spec, settings, solved)
 }
+
+/// The robust MPC's promise over a campaign: no run leaves the tube it is
+/// in (each with an excursion on record, ≤ 1), violates a bound or fails;
+/// none arrives after the first tube's law (`arrival`, up to the rounding
+/// the re-plans accept), and the median run arrives earlier by 0.5 % or
+/// more. Returns the summary for further checks.
+pub fn assert_the_robust_mpc_keeps_its_promise(
+    runs: &[vitrum::closed_loop::Run],
+    arrival: f64,
+) -> vitrum::closed_loop::Summary {
+    let summary = vitrum::closed_loop::Summary::of(runs);
+    eprintln!("{summary:?}");
+    assert!(
+        summary.tube_escapes == 0 && summary.violating_runs == 0 && summary.failed_runs == 0,
+        "{summary:?}"
+    );
+    assert!(
+        runs.iter().all(|r| r.excursion.is_some_and(|e| e <= 1.0)),
+        "a run has no excursion on record: {summary:?}"
+    );
+    assert!(
+        summary.arrival[2] <= arrival * (1.0 + 1e-10) && summary.arrival[1] < 0.995 * arrival,
+        "the re-plans must gain time and never lose it: {summary:?} against {arrival}"
+    );
+    summary
+}
