@@ -9,9 +9,8 @@
 //! ([`vitrum::tube::bounder::Maximisers`]); up to the searches finding
 //! slightly different local maxima. The remembered searches themselves,
 //! run along the tube's samples, find the wide search's bounds to 1 %
-//! (0.9976 at the last sample)
-//! (without their eigenvector start they fall to 0.73 of it,
-//! bench/README.md).
+//! (a start from the remembered maximiser alone does not:
+//! bench/README.md, "Remembered maximisers").
 
 mod common;
 

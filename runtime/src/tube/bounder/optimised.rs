@@ -44,18 +44,17 @@ pub struct OptimisedSettings {
     /// Ascent steps per start.
     pub iterations: usize,
     /// An ascent stops at a step that raises φ by no more than this
-    /// fraction of φ. Nothing bounds what later steps would still add; on
-    /// the case study's tube 10⁻⁶ finds the maxima of the search without
-    /// it to 4·10⁻⁶ (bench/README.md, "Remembered maximisers").
+    /// fraction of φ. Nothing bounds what later steps would still add;
+    /// bench/README.md ("Remembered maximisers") measures what it costs.
     pub min_gain: f64,
     /// Seed of the random starts.
     pub seed: u64,
 }
 
-/// The default search: on the random tubes of `models/benches/bounder.rs`
-/// a wider search (3 eigenvector and 6 random starts, 60 steps) finds the
-/// same maxima to 6 digits; on the case study's robust tube, to 0.983
-/// without memory and 0.9976 with it (bench/README.md).
+/// The default search: close to a wider one (3 eigenvector and 6 random
+/// starts, 60 steps) at a fraction of its cost, on random tubes and on the
+/// case study's robust tube (bench/README.md, "Robust tube MPC on the case
+/// study" and "Remembered maximisers").
 impl Default for OptimisedSettings {
     fn default() -> Self {
         OptimisedSettings {
