@@ -3,8 +3,12 @@
 use std::path::Path;
 
 /// Prints the generated code, or the spec's errors (file:line:col, line, caret).
+/// The code is for reading, so it does not name the spec files for Cargo.
 pub fn run(path: &Path) -> Result<(), String> {
-    let compiled = crate::view::compile_file(path)?;
-    print!("{}", compiled.rust(None));
+    let c = crate::view::compile_file(path)?;
+    print!(
+        "{}",
+        vitrum_codegen::emit::emit_model(&c.model, &c.functions, &[])
+    );
     Ok(())
 }

@@ -51,13 +51,10 @@ impl WithModel for Boxed {
     }
 }
 
-/// Reads and compiles a spec file; errors are rendered with file:line:col.
+/// Reads and compiles a spec file and the files it includes; errors are
+/// rendered with file:line:col.
 pub fn compile_file(path: &Path) -> Result<Compiled, String> {
-    let source = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read the spec file `{}`: {e}", path.display()))?;
-    let compiled = vitrum_codegen::compile_str(&source)
-        .map_err(|d| d.render(&source, &path.display().to_string()))?;
-    Ok(compiled)
+    vitrum_codegen::compile_file(path, &path.display().to_string()).map_err(|e| e.to_string())
 }
 
 impl ModelView {

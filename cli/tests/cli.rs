@@ -147,13 +147,28 @@ fn models_lists_every_built_in_model_with_its_sizes() {
         "{stdout}"
     );
     assert!(lines[1].ends_with("sigma_y[--]"), "{stdout}");
-    let tray: Vec<&str> = lines[2].split_whitespace().collect();
+    let beam: Vec<&str> = lines[2].split_whitespace().collect();
+    assert_eq!(
+        beam[..9],
+        [
+            "youbot-glass-beam",
+            "YoubotGlassBeam",
+            "youbot_glass_beam.vitrum",
+            "youbot_glass_beam.toml",
+            "9",
+            "3",
+            "3",
+            "8:",
+            "stress[+++],"
+        ]
+    );
+    let tray: Vec<&str> = lines[3].split_whitespace().collect();
     assert_eq!(
         tray[..3],
         ["two-link-tray", "TwoLinkTray", "two_link_tray.vitrum"]
     );
     assert!(
-        lines[2].ends_with("4: slide[+], slide[-], tip[+], tip[-]"),
+        lines[3].ends_with("4: slide[+], slide[-], tip[+], tip[-]"),
         "{stdout}"
     );
     // Every listed name is one `eval` knows.
@@ -161,7 +176,7 @@ fn models_lists_every_built_in_model_with_its_sizes() {
     // The explicit-dynamics benchmarks: s = (x, u), no constraints.
     for (line, sizes) in [
         (
-            lines[3],
+            lines[4],
             [
                 "double-integrator",
                 "DoubleIntegrator",
@@ -174,7 +189,7 @@ fn models_lists_every_built_in_model_with_its_sizes() {
             ],
         ),
         (
-            lines[4],
+            lines[5],
             [
                 "brachistochrone",
                 "Brachistochrone",
@@ -685,7 +700,7 @@ fn nominal_reports_bad_scenarios_with_their_place() {
     );
     assert!(
         stderr.contains(
-            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, two-link-tray, double-integrator, brachistochrone)"
+            "unknown_model.toml:4:9: error: model: unknown model `two-link` (built-in models: youbot-glass, youbot-glass-beam, two-link-tray, double-integrator, brachistochrone)"
         ),
         "{stderr}"
     );

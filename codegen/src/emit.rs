@@ -19,15 +19,15 @@ const RT: &str = "::vitrum::__private";
 
 /// The Rust source of `model`: `…Params`, the model struct and its `Model` impl.
 ///
-/// `spec_path`, when given, is embedded with `include_str!` so that Cargo
+/// Each of `spec_files` is embedded with `include_str!` so that Cargo
 /// rebuilds the calling crate when the spec changes.
-pub fn emit_model(model: &SymbolicModel, fns: &ModelFunctions, spec_path: Option<&str>) -> String {
+pub fn emit_model(model: &SymbolicModel, fns: &ModelFunctions, spec_files: &[&str]) -> String {
     let name = &model.name;
     let params = format!("{name}Params");
     let module = format!("__vitrum_{name}");
     let mut out = String::new();
     let w = &mut out;
-    if let Some(path) = spec_path {
+    for path in spec_files {
         let _ = writeln!(w, "const _: &str = ::core::include_str!({path:?});");
     }
     emit_params(w, model, &params);

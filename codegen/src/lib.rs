@@ -24,6 +24,8 @@ pub use graph::{Graph, Id, Node};
 pub use model::SymbolicModel;
 pub use tape::Tape;
 
+use std::path::{Path, PathBuf};
+
 /// A spec, lowered, with its functions built.
 #[derive(Clone, Debug)]
 pub struct Compiled {
@@ -31,27 +33,53 @@ pub struct Compiled {
     pub model: SymbolicModel,
     /// Its generated functions.
     pub functions: ModelFunctions,
+    /// The spec files it was read from, its own first (none for spec text).
+    pub files: Vec<PathBuf>,
 }
 
 impl Compiled {
-    /// The Rust source of the model (see [`emit::emit_model`]).
-    pub fn rust(&self, spec_path: Option<&str>) -> String {
-        emit::emit_model(&self.model, &self.functions, spec_path)
+    /// The Rust source of the model (see [`emit::emit_model`]); it names
+    /// every spec file so that Cargo rebuilds it when one changes.
+    pub fn rust(&self) -> String {
+        let files: Vec<&str> = self.files.iter().filter_map(|f| f.to_str()).collect();
+        emit::emit_model(&self.model, &self.functions, &files)
     }
 }
 
-/// Parses, lowers and builds the functions of spec source text. Error spans
-/// are positions in `source` (render them with [`spec::Diagnostics::render`]).
+/// Reads, parses, lowers and builds the functions of the spec file at
+/// `path` and of the files it includes; `shown` is how errors name the file
+/// (e.g. the path as the user wrote it).
+pub fn compile_file(path: &Path, shown: &str) -> Result<Compiled, spec::SpecErrors> {
+    let (spec, files) = spec::parse_file(path, shown)?;
+    match spec::lower(&spec) {
+        Ok(model) => Ok(compiled(model, files.paths().map(Path::to_owned).collect())),
+        Err(diagnostics) => Err(spec::SpecErrors { files, diagnostics }),
+    }
+}
+
+/// Parses, lowers and builds the functions of spec source text (which
+/// cannot `include`). Error spans are positions in `source` (render them with
+/// [`spec::Diagnostics::render`]).
 pub fn compile_str(source: &str) -> Result<Compiled, spec::Diagnostics> {
-    compiled(spec::lower(&spec::parse_str(source)?)?)
+    Ok(compiled(
+        spec::lower(&spec::parse_str(source)?)?,
+        Vec::new(),
+    ))
 }
 
 /// The same for spec tokens (an inline `model! { … }`).
 pub fn compile_tokens(tokens: proc_macro2::TokenStream) -> Result<Compiled, spec::Diagnostics> {
-    compiled(spec::lower(&spec::parse_tokens(tokens)?)?)
+    Ok(compiled(
+        spec::lower(&spec::parse_tokens(tokens)?)?,
+        Vec::new(),
+    ))
 }
 
-fn compiled(mut model: SymbolicModel) -> Result<Compiled, spec::Diagnostics> {
+fn compiled(mut model: SymbolicModel, files: Vec<PathBuf>) -> Compiled {
     let functions = model_functions(&mut model);
-    Ok(Compiled { model, functions })
+    Compiled {
+        model,
+        functions,
+        files,
+    }
 }

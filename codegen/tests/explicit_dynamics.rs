@@ -103,7 +103,7 @@ fn constraints_and_the_mechanics_follow_the_generated_interface() {
     ] {
         assert_eq!(eval(VDP, function, &s, &[0.0; 2]), expected, "{function}");
     }
-    let rust = c.rust(None);
+    let rust = c.rust();
     for line in [
         "const NQ: usize = 1;",
         "const NS: usize = 3;",

@@ -15,27 +15,17 @@ use std::path::PathBuf;
 pub fn include_model(input: TokenStream) -> TokenStream {
     let lit = syn::parse_macro_input!(input as syn::LitStr);
     let path = spec_path(&lit.value());
-    let shown = lit.value();
-    let source = match std::fs::read_to_string(&path) {
-        Ok(s) => s,
-        Err(e) => {
-            let msg = format!("cannot read the spec file `{}`: {e}", path.display());
-            return syn::Error::new(lit.span(), msg).to_compile_error().into();
-        }
-    };
-    // Lex the file with proc-macro2's own lexer so that spans are positions
-    // in the file (the compiler's lexer would put every token at this call).
+    // Lex the files with proc-macro2's own lexer so that spans are positions
+    // in them (the compiler's lexer would put every token at this call).
     proc_macro2::fallback::force();
-    let result = vitrum_codegen::compile_str(&source);
-    let code = result.map(|c| c.rust(path.to_str())).map_err(|d| {
+    let result = vitrum_codegen::compile_file(&path, &lit.value());
+    let code = result.map(|c| c.rust()).map_err(|errors| {
         // One compiler error per spec error, all on the path literal.
-        let mut errors = d
-            .iter()
-            .map(|e| syn::Error::new(lit.span(), e.render(&source, &shown).trim_end()));
-        let mut all = errors
-            .next()
-            .expect("a failed compilation has a diagnostic");
-        all.extend(errors);
+        let mut each = errors
+            .each()
+            .map(|e| syn::Error::new(lit.span(), e.trim_end()));
+        let mut all = each.next().expect("a failed compilation has a diagnostic");
+        all.extend(each);
         all
     });
     proc_macro2::fallback::unforce();
@@ -76,7 +66,7 @@ fn spec_path(rel: &str) -> PathBuf {
 #[proc_macro]
 pub fn model(input: TokenStream) -> TokenStream {
     match vitrum_codegen::compile_tokens(input.into()) {
-        Ok(c) => c.rust(None).parse().expect("generated code is valid Rust"),
+        Ok(c) => c.rust().parse().expect("generated code is valid Rust"),
         Err(d) => d.into_syn_error().to_compile_error().into(),
     }
 }

@@ -2,6 +2,9 @@
 //!
 //! - [`YoubotGlass`]: the KUKA youBot (3 joints) carrying a glass plate
 //!   (`youbot_glass.vitrum`, docs/model.md).
+//! - [`YoubotGlassBeam`]: the same arm and plate with the complete normal
+//!   stress of the plate's clamped section (`youbot_glass_beam.vitrum`,
+//!   docs/models.md); both include `youbot_arm_plate.vitrum`.
 //! - [`TwoLinkTray`]: a planar two-link arm carrying a tray held by friction
 //!   alone (`two_link_tray.vitrum`, docs/models.md).
 //! - [`DoubleIntegrator`] and [`Brachistochrone`]: explicit dynamics, two
@@ -17,6 +20,7 @@ mod registry;
 pub use registry::{BuiltIn, MODELS, NAMES, UnknownModel, WithModel, with_model};
 
 vitrum::include_model!("youbot_glass.vitrum");
+vitrum::include_model!("youbot_glass_beam.vitrum");
 vitrum::include_model!("two_link_tray.vitrum");
 vitrum::include_model!("double_integrator.vitrum");
 vitrum::include_model!("brachistochrone.vitrum");

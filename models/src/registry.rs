@@ -42,8 +42,9 @@ pub struct BuiltIn {
     pub name: &'static str,
     /// The spec file's name in this crate (`youbot_glass.vitrum`).
     pub spec_file: &'static str,
-    /// The spec file's text.
-    pub spec: &'static str,
+    /// Where the spec file is (for compiling it again, with the files it
+    /// includes, at run time).
+    pub spec_path: &'static str,
     /// The scenario file's name in this crate (`youbot_glass.toml`).
     pub scenario_file: &'static str,
     /// Its scenario: a problem `vitrum nominal` solves (and, with a
@@ -62,7 +63,7 @@ macro_rules! built_in {
         pub const MODELS: &[BuiltIn] = &[$($(#[$cfg])* BuiltIn {
             name: $name,
             spec_file: $spec,
-            spec: include_str!(concat!("../", $spec)),
+            spec_path: concat!(env!("CARGO_MANIFEST_DIR"), "/", $spec),
             scenario_file: $scenario,
             scenario: include_str!(concat!("../", $scenario)),
         }),+];
@@ -79,6 +80,7 @@ macro_rules! built_in {
 
 built_in! {
     "youbot-glass" => crate::YoubotGlass, "youbot_glass.vitrum", "youbot_glass.toml";
+    "youbot-glass-beam" => crate::YoubotGlassBeam, "youbot_glass_beam.vitrum", "youbot_glass_beam.toml";
     "two-link-tray" => crate::TwoLinkTray, "two_link_tray.vitrum", "two_link_tray.toml";
     "double-integrator" => crate::DoubleIntegrator, "double_integrator.vitrum", "double_integrator.toml";
     "brachistochrone" => crate::Brachistochrone, "brachistochrone.vitrum", "brachistochrone.toml";

@@ -613,9 +613,8 @@ fn intervals_enclose_sampled_points() {
 
 /// The spec of `d` compiled at test time, for the tape interpreter.
 fn compiled(d: &Domain) -> Compiled {
-    let src = d.source.spec;
-    vitrum_codegen::compile_str(src)
-        .unwrap_or_else(|e| panic!("{}", e.render(src, d.source.spec_file)))
+    let path = std::path::Path::new(d.source.spec_path);
+    vitrum_codegen::compile_file(path, d.source.spec_file).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Every function of the tape and of the emitted code at z = (s, w) (and

@@ -4,7 +4,7 @@
 //! lowering step interprets the few expression forms it allows.
 
 use proc_macro2::Span;
-use syn::{Expr, Ident};
+use syn::{Expr, Ident, LitStr};
 
 /// A whole spec: `model Name { items }`.
 #[derive(Debug)]
@@ -14,6 +14,10 @@ pub struct Spec {
     /// The items, in source order.
     pub items: Vec<Item>,
 }
+
+/// The items of an included file: declarations without `model Name { }`.
+#[derive(Debug)]
+pub struct Items(pub Vec<Item>);
 
 /// One declaration inside `model { … }`.
 // Built once per spec; boxing the larger variants would buy nothing.
@@ -44,6 +48,9 @@ pub enum Item {
     Constraint(Constraint),
     /// `der(x[0]) = x[1];` — one equation of explicit dynamics.
     Der(Derivative),
+    /// `include "arm.vitrum";` — the items of another file, in place; the
+    /// path is relative to the including file's directory.
+    Include(LitStr),
 }
 
 /// `name[len]`.

@@ -1,6 +1,6 @@
 //! Parsing spec tokens into the [`ast`](super::ast) with `syn`.
 
-use super::ast::{ArrayDecl, Binding, Block, Constraint, Derivative, Field, Item, Spec};
+use super::ast::{ArrayDecl, Binding, Block, Constraint, Derivative, Field, Item, Items, Spec};
 use super::diagnostic::Diagnostics;
 use proc_macro2::TokenStream;
 use std::str::FromStr;
@@ -20,6 +20,7 @@ mod kw {
     syn::custom_keyword!(gravity);
     syn::custom_keyword!(states);
     syn::custom_keyword!(der);
+    syn::custom_keyword!(include);
 }
 
 /// Parses spec source text. Spans in the result (and in the errors) are
@@ -67,6 +68,17 @@ impl Parse for Spec {
             return Err(input.error("unexpected tokens after the model's closing brace"));
         }
         Ok(Spec { name, items })
+    }
+}
+
+impl Parse for Items {
+    fn parse(input: ParseStream) -> syn::Result<Self> {
+        input.call(syn::Attribute::parse_inner)?;
+        let mut items = Vec::new();
+        while !input.is_empty() {
+            items.push(input.parse()?);
+        }
+        Ok(Items(items))
     }
 }
 
@@ -129,6 +141,9 @@ impl Parse for Item {
             Item::Constraint(parse_constraint(input)?)
         } else if look.peek(kw::der) {
             Item::Der(parse_derivative(input)?)
+        } else if look.peek(kw::include) {
+            input.parse::<kw::include>()?;
+            Item::Include(input.parse()?)
         } else {
             return Err(look.error());
         };

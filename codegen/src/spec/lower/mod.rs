@@ -208,6 +208,11 @@ impl Lowerer {
             Item::Body(b) => self.body(b),
             Item::Payload(b) => self.payload(b),
             Item::Constraint(c) => self.constraint(c),
+            Item::Include(lit) => self.diags.error(
+                lit.span(),
+                "`include` needs a spec read from a file (`include_model!`, \
+                 `compile_file`), not spec text or inline tokens",
+            ),
         }
     }
 
