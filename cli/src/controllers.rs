@@ -14,10 +14,10 @@ use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, so
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ControllerKind {
     /// Shrinking-horizon nominal time-optimal MPC: (7) re-solved from the
-    /// measured state at every piece, its plan applied open loop between.
+    /// measured state at every interval, its plan applied open loop between.
     Nominal,
     /// Shrinking-horizon robust tube MPC: a tube re-planned from the
-    /// measured state (Q = εI there) at every piece, used if it passes on
+    /// measured state (Q = εI there) at every interval, used if it passes on
     /// its own tube; its law µ = v_ref + K(x − q(t)) applied between.
     Robust,
     /// The robust tube's feedback law µ = v_ref + K(x − q(t)), never
@@ -145,15 +145,15 @@ pub fn nominal_controller<'m, M: Model>(
     first: &NominalSolution,
     table: &MpcTable,
 ) -> (AnyController<'m, M>, f64) {
-    let step = first.time / (spec.pieces * spec.steps_per_piece) as f64;
+    let step = first.time / (spec.intervals * spec.steps_per_interval) as f64;
     let mut mpc = NominalMpc::new(model, spec, &settings.sqp, first);
     mpc.replan_every = table.replan_every;
     mpc.soft_penalty = (table.soft_penalty > 0.0).then_some(table.soft_penalty);
     (AnyController::Nominal(Box::new(mpc)), step)
 }
 
-/// The robust MPC (re-planning every `table.replan_every` pieces) or the tube
-/// law (`kind`) from a solved tube, and the tube's RK4 step (s).
+/// The robust MPC (re-planning every `table.replan_every` intervals) or the
+/// tube law (`kind`) from a solved tube, and the tube's RK4 step (s).
 pub fn tube_controller<'m, M: Model>(
     kind: ControllerKind,
     model: &'m M,
@@ -172,7 +172,7 @@ pub fn tube_controller<'m, M: Model>(
             AnyController::Robust(Box::new(mpc))
         }
         ControllerKind::Tube => AnyController::Tube(
-            TubeLaw::new(tube, &first.law, spec.steps_per_piece).ok_or(invalid)?,
+            TubeLaw::new(tube, &first.law, spec.steps_per_interval).ok_or(invalid)?,
         ),
         ControllerKind::Nominal => return Err("the nominal MPC starts from a nominal plan".into()),
     };

@@ -39,7 +39,7 @@ pub struct NominalArgs {
     #[arg(long)]
     guess: Option<PathBuf>,
     /// The QPs' Hessian: `exact` (second-order adjoint of the generated
-    /// derivatives, convexified) or `bfgs` (damped BFGS per piece).
+    /// derivatives, convexified) or `bfgs` (damped BFGS per interval).
     #[arg(long, default_value = "exact", value_parser = parse_hessian)]
     hessian: HessianStrategy,
     /// Solve from K starts in parallel and keep the lowest T: the `--guess`
@@ -110,10 +110,10 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
 
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
-        "vitrum nominal: {} ({source}), N = {} pieces × {} RK4 steps, path constraints: {}",
+        "vitrum nominal: {} ({source}), N = {} intervals × {} RK4 steps, path constraints: {}",
         scenario.model,
-        spec.pieces,
-        spec.steps_per_piece,
+        spec.intervals,
+        spec.steps_per_interval,
         constraints_name(spec.path_constraints),
     );
     if parallel {
@@ -141,7 +141,7 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
     }
     let solution = &result.best;
 
-    let fine_steps = spec.steps_per_piece * SUBSTEPS;
+    let fine_steps = spec.steps_per_interval * SUBSTEPS;
     let report = report_json::<M>(&result, solve_seconds);
     let json_path = args.out.join("nominal.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
@@ -260,7 +260,7 @@ fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
     Value::Object(out)
 }
 
-/// The CSV header: t, θ, θ̇, u, v (the piece's control) and the measures;
+/// The CSV header: t, θ, θ̇, u, v (the interval's control) and the measures;
 /// explicit dynamics: t, x, u, v and the measures.
 fn csv_header<M: Model>() -> String {
     let mut columns = vec!["t".to_owned()];
@@ -278,18 +278,18 @@ fn csv_header<M: Model>() -> String {
     columns.join(",")
 }
 
-/// The fine trajectory as CSV; `fine_steps` RK4 steps per piece.
+/// The fine trajectory as CSV; `fine_steps` RK4 steps per interval.
 fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> String {
     let fine = &solution.fine;
     let mut text = csv_header::<M>();
     text.push('\n');
     let zero = vec![0.0; M::NQ];
     for (i, ((t, s), m)) in fine.t.iter().zip(&fine.s).zip(&fine.measures).enumerate() {
-        // Sample i > 0 ends a step of piece (i − 1) / fine_steps.
-        let piece = i.saturating_sub(1) / fine_steps.max(1);
+        // Sample i > 0 ends a step of interval (i − 1) / fine_steps.
+        let interval = i.saturating_sub(1) / fine_steps.max(1);
         let v = solution
             .node_v
-            .get(piece.min(solution.node_v.len().saturating_sub(1)))
+            .get(interval.min(solution.node_v.len().saturating_sub(1)))
             .unwrap_or(&zero);
         let _ = write!(text, "{t}");
         for x in s.iter().chain(v).chain(m) {

@@ -20,7 +20,7 @@ use vitrum::scenario::Scenario;
 use vitrum::sqp::{IterationLog, SqpSettings, SqpStatus};
 use vitrum::tube::bounder::Bounder;
 use vitrum::tube::multistart::solve_zero_order_multistart;
-use vitrum::tube::propagate::{FeedbackPiece, Tube};
+use vitrum::tube::propagate::{IntervalFeedback, Tube};
 use vitrum::tube::refine::{OmegaIteration, RefineSettings, refine};
 use vitrum::tube::zero_order::{
     ZeroOrder, ZeroOrderIteration, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order,
@@ -91,10 +91,10 @@ fn solve<M: Model + Sync>(
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
-        "vitrum robust: {} ({source}), N = {} pieces × {} RK4 steps, zero-order scheme, bounder: {}",
+        "vitrum robust: {} ({source}), N = {} intervals × {} RK4 steps, zero-order scheme, bounder: {}",
         scenario.model,
-        spec.pieces,
-        spec.steps_per_piece,
+        spec.intervals,
+        spec.steps_per_interval,
         bounder_name(&settings.bounder)
     );
     eprintln!("nominal optimum of the same scenario …");
@@ -270,7 +270,7 @@ fn report_json<M: Model>(
     t_nominal: Option<f64>,
     solve_seconds: f64,
 ) -> Value {
-    let (n, steps) = (M::NS, spec.steps_per_piece);
+    let (n, steps) = (M::NS, spec.steps_per_interval);
     let solved = result.status == ZeroOrderStatus::Solved;
     let time = result.nominal.time;
     let rows = |m: &[f64], k: usize| -> Vec<Vec<f64>> {
@@ -279,7 +279,7 @@ fn report_json<M: Model>(
     let last = result.iterations.last();
     let (nodes, intervals) = match &result.tube {
         Some(tube) => {
-            let nodes: Vec<Value> = (0..=spec.pieces)
+            let nodes: Vec<Value> = (0..=spec.intervals)
                 .map(|k| {
                     let j = k * steps;
                     let step = j.min(tube.omega_n.len() - 1);
@@ -296,13 +296,13 @@ fn report_json<M: Model>(
                 .law
                 .iter()
                 .enumerate()
-                .map(|(k, piece)| {
+                .map(|(k, interval)| {
                     let mean = |v: &[f64]| {
                         v[k * steps..(k + 1) * steps].iter().sum::<f64>() / steps as f64
                     };
                     json!({
-                        "v_ref": piece.v_ref,
-                        "K": rows(&piece.gain, n),
+                        "v_ref": interval.v_ref,
+                        "K": rows(&interval.gain, n),
                         "lambda": mean(&tube.lambda),
                         "kappa": mean(&tube.kappa),
                         "lambda_steps": &tube.lambda[k * steps..(k + 1) * steps],
@@ -486,10 +486,10 @@ fn monte_carlo<M: Model + Sync>(
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     tube: &Tube,
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
     runs: usize,
 ) -> Result<Value, String> {
-    let controller = TubeLaw::new(tube, law, spec.steps_per_piece)
+    let controller = TubeLaw::new(tube, law, spec.steps_per_interval)
         .ok_or("a Q of the tube is not positive definite: no Monte Carlo")?;
     let plant = ClosedLoop::new(
         model,

@@ -5,7 +5,7 @@ use serde::Deserialize;
 use std::path::Path;
 use vitrum::Model;
 use vitrum::ocp::OcpSpec;
-use vitrum::tube::propagate::FeedbackPiece;
+use vitrum::tube::propagate::IntervalFeedback;
 use vitrum::tube::start::RobustGuess;
 
 /// The keys of `robust.json` a start needs.
@@ -44,7 +44,7 @@ pub fn read_start<M: Model>(path: &Path, spec: &OcpSpec) -> Result<RobustGuess, 
     let centres = nodes.into_iter().map(|node| node.q).collect();
     let law = intervals
         .into_iter()
-        .map(|interval| FeedbackPiece {
+        .map(|interval| IntervalFeedback {
             v_ref: interval.v_ref,
             gain: interval.gain.concat(),
         })

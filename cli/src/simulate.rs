@@ -160,7 +160,7 @@ fn simulate<M: Model + Clone + Sync>(
     Ok(())
 }
 
-/// The model, problem and re-planning period (pieces) of every point (the
+/// The model, problem and re-planning period (intervals) of every point (the
 /// scenario alone without a
 /// sweep), all checked before any is planned; a point's errors at swept
 /// keys are placed in the sweep file.

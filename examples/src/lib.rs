@@ -15,7 +15,7 @@ pub fn turn_spec(
     arm: &TurntableArm,
     angle: f64,
     rate: f64,
-    pieces: usize,
+    intervals: usize,
 ) -> Result<OcpSpec, SpecError> {
     let pi = std::f64::consts::PI;
     OcpSpec::builder()
@@ -24,7 +24,7 @@ pub fn turn_spec(
         .theta([(-pi, pi)])
         .u([(-10.0, 10.0)])
         .v([(-rate, rate)])
-        .pieces(pieces)
+        .intervals(intervals)
         .build(arm)
 }
 
@@ -34,9 +34,9 @@ pub fn turn(
     arm: &TurntableArm,
     angle: f64,
     rate: f64,
-    pieces: usize,
+    intervals: usize,
 ) -> Result<NominalSolution, SpecError> {
-    let spec = turn_spec(arm, angle, rate, pieces)?;
+    let spec = turn_spec(arm, angle, rate, intervals)?;
     solve_nominal(arm, spec, None, &SqpSettings::default(), 10, |_| {})
 }
 

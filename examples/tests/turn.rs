@@ -4,7 +4,7 @@
 //! m_p r_c θ̈ (m_p its mass, r_c the radius of its centre), so the clamp's
 //! bound |·| ≤ f_max bounds the acceleration by α = f_max / (m_p r_c), and
 //! |v| ≤ k bounds its rate by j = k / J. Rest to rest over d the optimum
-//! is bang-zero-bang in v; piecewise-constant controls on equal pieces can
+//! is bang-zero-bang in v; piecewise-constant controls on equal intervals can
 //! only do as well when the switches fall on the nodes, and never better.
 
 use vitrum::sqp::SqpStatus;
@@ -38,7 +38,7 @@ fn bang_bang_time(arm: &TurntableArm, d: f64, rate: f64) -> f64 {
     }
 }
 
-/// With t₁ = t₂ = T/6 = 0.25 s on 12 pieces every switch is a node: the
+/// With t₁ = t₂ = T/6 = 0.25 s on 12 intervals every switch is a node: the
 /// discrete optimum is the continuous one.
 #[test]
 fn a_turn_whose_switches_fall_on_the_nodes_takes_the_bang_bang_time() {

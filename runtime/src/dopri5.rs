@@ -5,8 +5,8 @@
 //! fourth-order one estimating the error; the step is accepted when
 //! `‖e / (atol + rtol · max(|s|, |s_new|))‖_RMS ≤ 1` and resized by
 //! `0.9 · err^(−1/5)` (clamped to [0.2, 5]). Inputs v and w are evaluated at
-//! the stage times, so piecewise-constant inputs should be integrated piece
-//! by piece (call once per piece).
+//! the stage times, so piecewise-constant inputs should be integrated interval
+//! by interval (call once per interval).
 
 use crate::Model;
 

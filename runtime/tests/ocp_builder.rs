@@ -65,8 +65,8 @@ fn bad_input_is_an_error_naming_the_field() {
         "time: the final time needs 0 < lo ≤ hi < inf, got [0, 10]"
     );
     assert_eq!(
-        err(case_study(&m).pieces(0)),
-        "pieces: needs at least 1 piece, got 0"
+        err(case_study(&m).intervals(0)),
+        "intervals: needs at least 1 interval, got 0"
     );
     assert_eq!(
         err(case_study(&m).initial_time(20.0)),
@@ -115,7 +115,7 @@ fn solving_refuses_bad_input_and_reports_a_failed_solve_as_its_status() {
     );
     // A guess made for another problem.
     let mut coarse = spec.clone();
-    coarse.pieces = 5;
+    coarse.intervals = 5;
     let (s, v) = (vec![vec![0.0; 9]; 6], vec![vec![0.0; 3]; 5]);
     let guess = Guess::new(&coarse, 9, 3, s, v, 1.0).unwrap();
     let e = solve(spec.clone(), Some(guess.clone())).unwrap_err();

@@ -83,7 +83,7 @@ fn case_study_resolves_to_the_paper_ocp() {
     assert_eq!(ocp.u, [(-10.0, 10.0), (-10.0, 10.0), (-1.0, 1.0)]);
     assert_eq!(ocp.v, [(-20.0, 20.0); 3]);
     assert_eq!(ocp.time, (0.05, 10.0));
-    assert_eq!((ocp.pieces, ocp.steps_per_piece), (10, 10));
+    assert_eq!((ocp.intervals, ocp.steps_per_interval), (10, 10));
     assert_eq!(ocp.path_constraints, PathConstraints::Steps);
     assert_eq!(ocp.initial_time, 1.0);
 }

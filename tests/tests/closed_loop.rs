@@ -14,7 +14,7 @@ use vitrum::sqp::SqpStatus;
 use vitrum::tube::zero_order::ZeroOrderSettings;
 use vitrum_models::YoubotGlass;
 
-/// The case study, with `steps` RK4 steps per piece and SQP to `tolerance`,
+/// The case study, with `steps` RK4 steps per interval and SQP to `tolerance`,
 /// and its first plan.
 fn case_study(
     steps: usize,
@@ -24,7 +24,7 @@ fn case_study(
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let (mut spec, mut settings) = scenario.resolve_robust(&mut model).unwrap();
-    spec.steps_per_piece = steps;
+    spec.steps_per_interval = steps;
     settings.sqp.tolerance = tolerance;
     let first = solve_nominal(&model, spec.clone(), None, &settings.sqp, 1, |_| {}).unwrap();
     assert_eq!(first.status, SqpStatus::Solved, "{}", first.message);
@@ -39,7 +39,7 @@ fn plant<'a>(
     settings: &ZeroOrderSettings,
     first: &NominalSolution,
 ) -> ClosedLoop<'a, YoubotGlass> {
-    let period = first.time / (spec.pieces * spec.steps_per_piece) as f64;
+    let period = first.time / (spec.intervals * spec.steps_per_interval) as f64;
     common::plant_of(model, spec, settings, period)
 }
 
@@ -49,7 +49,7 @@ fn plant<'a>(
 /// target, within the constraints as well as the open loop. Its path is not
 /// the open loop's to 1e-6: the time-optimal controls are not unique (a
 /// re-solve started at the exact tail of the plan moves v by about 6e-5 at
-/// the same T to 4e-12; with four pieces left, the states by 8e-4), and
+/// the same T to 4e-12; with four intervals left, the states by 8e-4), and
 /// RK4's error at a node (about 1e-6 against the plant) moves each
 /// re-plan's start.
 #[test]
@@ -60,12 +60,12 @@ fn the_noise_free_nominal_mpc_follows_its_first_plan() {
     let mpc = NominalMpc::new(&model, &spec, &settings.sqp, &first);
     let closed = plant.run(&mut mpc.clone(), Noise::Zero, &mut common::rng(0));
     let mut open_loop = mpc.clone();
-    open_loop.min_pieces = spec.pieces + 1;
+    open_loop.min_intervals = spec.intervals + 1;
     let open = plant.run(&mut open_loop, Noise::Zero, &mut common::rng(0));
     assert_eq!((&closed.error, open.replans), (&None, 0));
     assert_eq!(
         (closed.replans, closed.failed_replans),
-        (spec.pieces - mpc.min_pieces, 0),
+        (spec.intervals - mpc.min_intervals, 0),
         "{:?}",
         closed.messages
     );
@@ -146,7 +146,7 @@ fn the_robust_mpc_keeps_its_tubes_and_the_glass_in_100_runs() {
     let tube = first.tube.as_ref().unwrap();
     let plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
     let mpc = RobustMpc::new(&model, &spec, &settings, &first).unwrap();
-    let law = TubeLaw::new(tube, &first.law, spec.steps_per_piece).unwrap();
+    let law = TubeLaw::new(tube, &first.law, spec.steps_per_interval).unwrap();
     let runs = campaign(&plant, &mpc, &Noise::MIXED, 100..200, 0, |_| {});
     common::assert_the_robust_mpc_keeps_its_promise(&runs, law.arrival());
     let turning = &runs[94];

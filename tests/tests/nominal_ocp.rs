@@ -14,7 +14,7 @@ vitrum::model! {
 
 const FREE: (f64, f64) = (f64::NEG_INFINITY, f64::INFINITY);
 
-fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, pieces: usize) -> OcpSpec {
+fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, intervals: usize) -> OcpSpec {
     OcpSpec::builder()
         .initial(initial)
         .target(target)
@@ -22,8 +22,8 @@ fn spec(initial: [Option<f64>; 3], target: [Option<f64>; 3], v: f64, pieces: usi
         .u([FREE])
         .v([(-v, v)])
         .time((0.1, 20.0))
-        .pieces(pieces)
-        .steps_per_piece(4)
+        .intervals(intervals)
+        .steps_per_interval(4)
         .path_constraints(PathConstraints::Nodes)
         .initial_time(1.5)
         .build(&PointMass::default())

@@ -1,5 +1,5 @@
 //! RK4 forward sensitivities and the second-order adjoint Hessian of a
-//! youBot shooting piece against central finite differences.
+//! youBot shooting interval against central finite differences.
 
 mod common;
 
@@ -12,10 +12,10 @@ use vitrum_models::YoubotGlass;
 type M = YoubotGlass;
 const NS: usize = M::NS;
 
-/// End state of a piece as a function of p = (x₀, v, T).
+/// End state of an interval as a function of p = (x₀, v, T).
 fn end(m: &M, rk4: &Rk4, p: &[f64], sens: Option<&mut [f64]>, work: &mut Rk4Work) -> Vec<f64> {
     let mut x = vec![0.0; NS];
-    rk4.piece(
+    rk4.interval(
         m,
         &p[..NS],
         &p[NS..NS + 3],
@@ -28,7 +28,7 @@ fn end(m: &M, rk4: &Rk4, p: &[f64], sens: Option<&mut [f64]>, work: &mut Rk4Work
     x
 }
 
-/// The trace of a piece from p, recorded for the second-order adjoint.
+/// The trace of an interval from p, recorded for the second-order adjoint.
 fn recorded_trace(m: &M, rk4: &Rk4, p: &[f64], work: &mut Rk4Work) -> Trace {
     work.record = true;
     let mut s = vec![0.0; NS * n_params::<M>()];
@@ -125,7 +125,7 @@ fn lagrangian_hessian_with_path_terms_matches_finite_differences() {
             let mut g = vec![0.0; np];
             let mut s_end = vec![0.0; NS * np];
             let mut x = vec![0.0; NS];
-            rk4.piece(
+            rk4.interval(
                 &m,
                 &p[..NS],
                 &p[NS..NS + 3],

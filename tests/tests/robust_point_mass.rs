@@ -16,7 +16,7 @@ use vitrum::ocp::{OcpSpec, PathConstraints, solve_nominal};
 use vitrum::sqp::{SqpSettings, SqpStatus};
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
-use vitrum::tube::propagate::{FeedbackPiece, Propagation, PropagationError, Tube, propagate};
+use vitrum::tube::propagate::{IntervalFeedback, Propagation, PropagationError, Tube, propagate};
 use vitrum::tube::refine::{RefineSettings, refine};
 use vitrum::tube::start::RobustGuess;
 use vitrum::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
@@ -107,8 +107,8 @@ fn the_robust_point_mass_pays_for_its_tube_and_keeps_it() {
 fn start_of(result: &ZeroOrder) -> RobustGuess {
     let tube = result.tube.as_ref().expect("a tube");
     let spec = spec();
-    let centres = (0..=spec.pieces)
-        .map(|k| tube.q[k * spec.steps_per_piece].clone())
+    let centres = (0..=spec.intervals)
+        .map(|k| tube.q[k * spec.steps_per_interval].clone())
         .collect();
     let dims = (3, 1);
     RobustGuess::new(
@@ -161,14 +161,14 @@ fn the_zero_order_scheme_starts_from_an_earlier_solution() {
 #[test]
 fn a_start_that_does_not_fit_is_refused() {
     let spec = spec();
-    let centres = vec![vec![0.0; 3]; spec.pieces + 1];
+    let centres = vec![vec![0.0; 3]; spec.intervals + 1];
     let law = |gain: Vec<f64>| {
         vec![
-            FeedbackPiece {
+            IntervalFeedback {
                 v_ref: vec![0.0],
                 gain,
             };
-            spec.pieces
+            spec.intervals
         ]
     };
     let refused = |centres: Vec<Vec<f64>>, law, time| {
@@ -187,8 +187,8 @@ fn a_start_that_does_not_fit_is_refused() {
         refused(centres[1..].to_vec(), law(vec![0.0; 3]), 4.0),
         format!(
             "nodes: needs {} nodes, got {}",
-            spec.pieces + 1,
-            spec.pieces
+            spec.intervals + 1,
+            spec.intervals
         )
     );
     assert_eq!(
@@ -222,22 +222,22 @@ fn bad_settings_are_refused_before_the_scheme_runs() {
         "kappa: needs 0 < lo ≤ hi < inf, got [0, 30]"
     );
     let shorter = OcpSpec {
-        pieces: spec().pieces - 1,
+        intervals: spec().intervals - 1,
         ..spec()
     };
-    let centres = vec![vec![0.0; 3]; shorter.pieces + 1];
-    let piece = FeedbackPiece {
+    let centres = vec![vec![0.0; 3]; shorter.intervals + 1];
+    let interval = IntervalFeedback {
         v_ref: vec![0.0],
         gain: vec![0.0; 3],
     };
-    let law = vec![piece; shorter.pieces];
+    let law = vec![interval; shorter.intervals];
     let start = RobustGuess::new(&shorter, (3, 1), centres, law, 4.0).unwrap();
     assert_eq!(
         refused(&settings(1e-3), Some(&start)),
         format!(
             "nodes: needs {} nodes, got {}",
-            spec().pieces + 1,
-            shorter.pieces + 1
+            spec().intervals + 1,
+            shorter.intervals + 1
         )
     );
 }
@@ -251,8 +251,8 @@ fn a_diverging_tube_is_reported_as_such() {
     let propagation = Propagation {
         bounder: s.bounder,
         disturbance: s.disturbance.clone(),
-        piece_time: 0.4,
-        steps_per_piece: 10,
+        interval_time: 0.4,
+        steps_per_interval: 10,
         substeps: 1,
         inflation: s.inflation,
         trace_weights: s.trace_weights.clone(),
@@ -260,11 +260,11 @@ fn a_diverging_tube_is_reported_as_such() {
         kappa: s.kappa,
         rates: None,
     };
-    let piece = FeedbackPiece {
+    let interval = IntervalFeedback {
         v_ref: vec![0.0],
         gain: vec![1e9; 3],
     };
-    let law = vec![piece; 10];
+    let law = vec![interval; 10];
     let model = PointMass::default();
     let err = propagate(&model, &propagation, &[0.0; 3], &s.initial_shape, &law).unwrap_err();
     let PropagationError::Diverged { t } = err else {
@@ -342,7 +342,7 @@ fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
     let plant = ClosedLoop::new(&model, &spec, &s.disturbance, s.substeps, period).unwrap();
 
     let quiet = plant.run(&mut mpc.clone(), Noise::Zero, &mut common::rng(0));
-    let open = TubeLaw::new(tube, &first.law, spec.steps_per_piece).unwrap();
+    let open = TubeLaw::new(tube, &first.law, spec.steps_per_interval).unwrap();
     eprintln!(
         "noise-free: T {} against the tube law's {}, {} re-plans ({} failed): {:?}",
         quiet.arrival,
@@ -391,7 +391,7 @@ fn the_robust_mpc_keeps_its_tubes_and_gains_time() {
 fn assert_the_law_keeps_its_tube(
     model: &PointMass,
     tube: &Tube,
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
     s: &ZeroOrderSettings,
     seed: u64,
 ) {

@@ -28,7 +28,7 @@ fn the_case_study_resolves_with_its_robust_table() {
     let (spec, settings) = scenario
         .resolve_robust(&mut YoubotGlass::default())
         .unwrap();
-    assert_eq!(spec.pieces, 10);
+    assert_eq!(spec.intervals, 10);
     assert_eq!(settings.disturbance.len(), 9);
     assert_eq!(settings.terminal.len(), 81);
     assert_eq!(settings.terminal[0], 0.1);

@@ -44,7 +44,7 @@ fn a_bound_that_cannot_hold_is_exceeded_as_the_slacks_say() {
     let mut spec = scenario.resolve(&mut m).unwrap();
     spec.initial[1] = Some(2.0);
     spec.theta = vec![(-10.0, 1.9)];
-    spec.pieces = 8;
+    spec.intervals = 8;
     spec.path_constraints = PathConstraints::Steps;
     spec.initial_time = 5.0;
 
@@ -121,7 +121,7 @@ fn soft_variables_and_their_bounds() {
     let mut m = DoubleIntegrator::default();
     let scenario = Scenario::load(common::workspace_file("models/double_integrator.toml")).unwrap();
     let spec = scenario.resolve(&mut m).unwrap();
-    let (n, bounds) = (spec.pieces, spec.state_bounds());
+    let (n, bounds) = (spec.intervals, spec.state_bounds());
     let mut soft = MultipleShooting::new(&m, spec.clone()).soften(PENALTY);
     let (mut lb, mut ub) = (vec![0.0; soft.n_vars()], vec![0.0; soft.n_vars()]);
     soft.bounds(&mut lb, &mut ub);

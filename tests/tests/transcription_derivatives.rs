@@ -19,14 +19,14 @@ use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
 
-/// The case study on 2 pieces of 5 RK4 steps with `steps`, and θ̇ bounds
+/// The case study on 2 intervals of 5 RK4 steps with `steps`, and θ̇ bounds
 /// that are two-sided, one-sided and absent, so that every kind of bound row
 /// (and a skipped infinite side) is exercised.
 fn spec(m: &mut M) -> OcpSpec {
     let scenario = Scenario::load(workspace_file("models/youbot_glass.toml")).unwrap();
     let mut spec = scenario.resolve(m).unwrap();
-    spec.pieces = 2;
-    spec.steps_per_piece = 5;
+    spec.intervals = 2;
+    spec.steps_per_interval = 5;
     spec.path_constraints = PathConstraints::Steps;
     spec.theta_dot = vec![
         (-5.0, 5.0),
@@ -66,9 +66,9 @@ fn random_x(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f
     let mut x: Vec<f64> = (0..nlp.n_vars())
         .map(|_| r.random_range(0.0..0.1))
         .collect();
-    for k in 0..=nlp.spec().pieces {
+    for k in 0..=nlp.spec().intervals {
         x[MultipleShooting::<M>::s(k)..][..M::NS].copy_from_slice(&state(r));
-        if k < nlp.spec().pieces {
+        if k < nlp.spec().intervals {
             for i in 0..M::NQ {
                 x[MultipleShooting::<M>::v(k) + i] = r.random_range(-20.0..20.0);
             }
@@ -139,11 +139,11 @@ fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
         .count();
     assert_eq!(finite_sides, 6 + 3 + 6);
     let nc = M::CONSTRAINTS.len();
-    let (n, steps) = (spec.pieces, spec.steps_per_piece);
+    let (n, steps) = (spec.intervals, spec.steps_per_interval);
     let [hard, soft] = both_nlps(&m, spec);
     let per_step = nc + finite_sides;
     assert_eq!(hard.n_ineq(), (n - 1) * nc + n * (steps - 1) * per_step);
-    // Soft: the interior nodes' bounds are rows too, each piece has a slack
+    // Soft: the interior nodes' bounds are rows too, each interval has a slack
     // per kind of row, and each given target component two rows and a slack.
     let target = 2 * M::NS;
     assert_eq!(

@@ -100,21 +100,21 @@ fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
     let (model, spec, settings, solved) = common::case_study_tube();
     let first = solved.tube.unwrap();
     let law = &solved.law;
-    let steps = spec.steps_per_piece;
-    // Both tubes with the first one's λ, κ per piece, so that they follow
+    let steps = spec.steps_per_interval;
+    // Both tubes with the first one's λ, κ per interval, so that they follow
     // one ODE and differ only by their steps (and Ω, bounded on each step:
     // no larger on the finer steps).
     let mean =
         |v: &[f64], k: usize| v[k * steps..(k + 1) * steps].iter().sum::<f64>() / steps as f64;
-    let rates: Vec<(f64, f64)> = (0..spec.pieces)
+    let rates: Vec<(f64, f64)> = (0..spec.intervals)
         .map(|k| (mean(&first.lambda, k), mean(&first.kappa, k)))
         .collect();
-    let tube_of = |steps_per_piece: usize, substeps: usize| {
+    let tube_of = |steps_per_interval: usize, substeps: usize| {
         let propagation = Propagation {
             bounder: settings.bounder,
             disturbance: settings.disturbance.clone(),
-            piece_time: solved.nominal.time / spec.pieces as f64,
-            steps_per_piece,
+            interval_time: solved.nominal.time / spec.intervals as f64,
+            steps_per_interval,
             substeps,
             inflation: settings.inflation,
             trace_weights: settings.trace_weights.clone(),

@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use vitrum::Model;
-use vitrum::rk4::{PieceOde, Rk4, Rk4Work, Trace};
+use vitrum::rk4::{IntervalOde, Rk4, Rk4Work, Trace};
 use vitrum::tube::ode::{TubeLayout, TubeOde};
 use vitrum::tube::packed::{pack, packed_len};
 use vitrum::tube::tightening::{RowMargins, Tightening};
@@ -271,8 +271,8 @@ fn youbot_tightening_derivatives_match_differences() {
     tightening_derivatives_match_differences(&YoubotGlass::default(), 7);
 }
 
-/// The end of an RK4 piece of the tube ODE as a function of (x₀, p, T).
-fn tube_piece_end<M: Model>(
+/// The end of an RK4 interval of the tube ODE as a function of (x₀, p, T).
+fn tube_interval_end<M: Model>(
     m: &M,
     c: &Case,
     rk4: &Rk4,
@@ -297,7 +297,7 @@ fn tube_piece_end<M: Model>(
 }
 
 #[test]
-fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
+fn youbot_tube_interval_sensitivities_and_hessian_match_differences() {
     let m = YoubotGlass::default();
     let mut r = rng(8);
     let mut c = case::<YoubotGlass>(&mut r);
@@ -317,11 +317,11 @@ fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
     let z: Vec<f64> = c.x.iter().chain(&c.p).copied().chain([0.8]).collect();
     let mut sens = vec![0.0; nx * nc];
     work.record = true;
-    tube_piece_end(&m, &c, &rk4, &z, Some(&mut sens), &mut work);
+    tube_interval_end(&m, &c, &rk4, &z, Some(&mut sens), &mut work);
     let mut trace = Trace::default();
     work.swap_trace(&mut trace);
     work.record = false;
-    let end = |z: &[f64]| tube_piece_end(&m, &c, &rk4, z, None, &mut Rk4Work::with_dims(nx, np));
+    let end = |z: &[f64]| tube_interval_end(&m, &c, &rk4, z, None, &mut Rk4Work::with_dims(nx, np));
     assert_columns_match("S", &sens, nc, nc, end, &z, |_| 1e-6, 1e-6);
     let lambda: Vec<f64> = (0..nx).map(|_| r.random_range(-1.0..1.0)).collect();
     let mut h = vec![0.0; nc * nc];
@@ -329,7 +329,7 @@ fn youbot_tube_piece_sensitivities_and_hessian_match_differences() {
     rk4.integrated_hessian(&mut o, &c.p, 0.8, &lambda, &trace, |_, _| None, &mut h);
     let grad = |z: &[f64]| {
         let mut s = vec![0.0; nx * nc];
-        tube_piece_end(
+        tube_interval_end(
             &m,
             &c,
             &rk4,

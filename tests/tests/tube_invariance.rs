@@ -57,7 +57,7 @@ impl WithModel for TubeKeeps {
         // (RK4 with the tube's substeps) at every sample, nodes included.
         let mut plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
         plant.record = true;
-        let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_piece).unwrap();
+        let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_interval).unwrap();
         let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));
         let mut gap: f64 = 0.0;
         let mut samples = 0;

@@ -2,7 +2,7 @@
 //! its constraint Jacobian against central differences of the constraints,
 //! and the assembled element Hessians of the Lagrangian against central
 //! differences of `Jᵀz` — for a small instance of the youBot case study
-//! (2 pieces of 2 RK4 steps) at a perturbed tube.
+//! (2 intervals of 2 RK4 steps) at a perturbed tube.
 
 mod common;
 
@@ -12,7 +12,7 @@ use vitrum::Model;
 use vitrum::nlp::Nlp;
 use vitrum::scenario::Scenario;
 use vitrum::tube::bounder::Bounder;
-use vitrum::tube::propagate::{FeedbackPiece, Propagation, propagate};
+use vitrum::tube::propagate::{IntervalFeedback, Propagation, propagate};
 use vitrum::tube::transcription::{RobustSpec, TubeShooting};
 use vitrum_models::YoubotGlass;
 
@@ -34,8 +34,8 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let scenario =
         Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml").unwrap();
     let mut nominal = scenario.resolve(&mut m).unwrap();
-    nominal.pieces = 2;
-    nominal.steps_per_piece = 2;
+    nominal.intervals = 2;
+    nominal.steps_per_interval = 2;
     let n = YoubotGlass::NS;
     let spec = RobustSpec {
         nominal: nominal.clone(),
@@ -49,8 +49,8 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     };
     let s0: Vec<f64> = nominal.initial.iter().map(|v| v.unwrap()).collect();
     let mut r = rng(21);
-    let law: Vec<FeedbackPiece> = (0..2)
-        .map(|_| FeedbackPiece {
+    let law: Vec<IntervalFeedback> = (0..2)
+        .map(|_| IntervalFeedback {
             v_ref: (0..3).map(|_| r.random_range(-0.2..0.2)).collect(),
             gain: (0..3 * n).map(|_| r.random_range(-0.1..0.1)).collect(),
         })
@@ -58,8 +58,8 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let settings = Propagation {
         bounder: Bounder::interval(0),
         disturbance: spec.disturbance.clone(),
-        piece_time: 0.004,
-        steps_per_piece: 2,
+        interval_time: 0.004,
+        steps_per_interval: 2,
         substeps: 1,
         inflation: 0.1,
         trace_weights: vec![1.0; n],
@@ -76,7 +76,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let nv = nlp.n_vars();
     let mut x = vec![0.0; nv];
     nlp.initial_guess(&mut x);
-    // Off the guess's structure: the nodes no longer match the pieces' ends.
+    // Off the guess's structure: the nodes no longer match the intervals' ends.
     for v in x.iter_mut() {
         *v += 1e-3 * r.random_range(-1.0..1.0) * v.abs().max(1e-2);
     }

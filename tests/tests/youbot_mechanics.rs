@@ -88,7 +88,7 @@ fn dopri5_conserves_energy_and_matches_rk4() {
         steps: 20_000,
         h: 1.0 / 20_000.0,
     };
-    rk4.piece(
+    rk4.interval(
         &m,
         &s1,
         &v,

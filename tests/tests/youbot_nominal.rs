@@ -84,7 +84,7 @@ fn assert_near_ipopt(sol: &NominalSolution, variant: &str, context: &str) {
 
 /// At IPOPT's KKT point of `variant`: T* to 1e-8 (IPOPT relaxes its bounds
 /// by 1e-8 relative, which moves T* by 3e-9), and the between-node σx of the
-/// fine re-simulation to 1e-5 (IPOPT's script: 100 substeps per piece, ours
+/// fine re-simulation to 1e-5 (IPOPT's script: 100 substeps per interval, ours
 /// 10 per RK4 step, i.e. the same grid).
 fn assert_at_ipopts_kkt_point(sol: &NominalSolution, variant: &str, context: &str) {
     assert_time_near_ipopt(sol, variant, 1e-8, context);

@@ -1,12 +1,12 @@
 //! Shrinking-horizon time-optimal MPC on the nominal OCP (7).
 //!
-//! The plan has N pieces of equal length T/N. At the start of piece k the
-//! OCP is solved again from the measured state, on the N − k pieces left
+//! The plan has N intervals of equal length T/N. At the start of interval k the
+//! OCP is solved again from the measured state, on the N − k intervals left
 //! (T free, the same target and constraints, soft as below;
 //! [`super::replan`]). Between
 //! re-plans the plan's v is applied open loop. A re-solve that makes no
-//! plan keeps the old one and the decision says why; with fewer pieces
-//! than [`NominalMpc::min_pieces`] left (too few controls to meet the
+//! plan keeps the old one and the decision says why; with fewer intervals
+//! than [`NominalMpc::min_intervals`] left (too few controls to meet the
 //! target) the plan runs out open loop.
 //!
 //! Re-solves have soft path rows and target ([`NominalMpc::soft_penalty`],
@@ -18,7 +18,7 @@
 //! QPs stay consistent, and its plan weighs path excess and target miss
 //! (each reported in the decision when above [`FEASIBLE_VIOLATION`]) against
 //! T at the price ρ. The next re-plan starts from the state that plan
-//! reaches, so a miss is corrected while pieces are left to re-plan.
+//! reaches, so a miss is corrected while intervals are left to re-plan.
 //!
 //! [`MultipleShooting::soften`]: crate::ocp::MultipleShooting::soften
 
@@ -33,13 +33,13 @@ pub struct NominalMpc<'m, M: Model> {
     model: &'m M,
     spec: OcpSpec,
     plan: Plan,
-    /// The plan's next piece.
+    /// The plan's next interval.
     next: usize,
     /// Pieces applied since the last re-solve.
     since: usize,
-    /// Fewest pieces left on which a re-solve is tried.
-    pub min_pieces: usize,
-    /// Re-solve every this many pieces (≥ 1).
+    /// Fewest intervals left on which a re-solve is tried.
+    pub min_intervals: usize,
+    /// Re-solve every this many intervals (≥ 1).
     pub replan_every: usize,
     /// The settings of the re-solves.
     pub settings: SqpSettings,
@@ -73,8 +73,8 @@ impl<'m, M: Model> NominalMpc<'m, M> {
     /// The MPC of `spec` (its constant back-offs, if any, are dropped: they
     /// are per sample of the first plan), starting from its solution
     /// `first`; re-solves use `settings` with the limits of
-    /// [`super::replan`]. `min_pieces` defaults to the fewest pieces whose
-    /// controls and T can meet NS terminal equalities, ⌈(NS − 1)/NQ⌉.
+    /// [`super::replan`]. `min_intervals` defaults to the fewest intervals
+    /// whose controls and T can meet NS terminal equalities, ⌈(NS − 1)/NQ⌉.
     pub fn new(
         model: &'m M,
         spec: &OcpSpec,
@@ -90,7 +90,7 @@ impl<'m, M: Model> NominalMpc<'m, M> {
             plan: Plan::of(first),
             next: 0,
             since: 0,
-            min_pieces: (M::NS - 1).div_ceil(M::NQ),
+            min_intervals: (M::NS - 1).div_ceil(M::NQ),
             replan_every: 1,
             settings: replan_settings(settings),
             soft_penalty: Some(SOFT_PENALTY),
@@ -100,7 +100,7 @@ impl<'m, M: Model> NominalMpc<'m, M> {
 
 impl<M: Model> Controller for NominalMpc<'_, M> {
     fn decide(&mut self, t: f64, s: &[f64]) -> Decision {
-        let left = self.plan.pieces() - self.next;
+        let left = self.plan.intervals() - self.next;
         let mut decision = Decision {
             law: Law {
                 start: t,
@@ -108,7 +108,7 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
                 v_ref: vec![0.0; M::NQ],
                 gain: Vec::new(),
                 centre: Vec::new(),
-                samples: self.spec.steps_per_piece,
+                samples: self.spec.steps_per_interval,
                 inverse_shapes: Vec::new(),
             },
             replanned: false,
@@ -122,7 +122,7 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
         }
         // The first plan was solved from s₀ itself.
         let due = t > self.plan.start && self.since >= self.replan_every;
-        if due && left >= self.min_pieces {
+        if due && left >= self.min_intervals {
             let tail = self.plan.tail_spec(&self.spec, self.next, s, None);
             let (model, settings) = (self.model, &self.settings);
             let soft = self.soft_penalty.filter(|rho| *rho > 0.0);
@@ -149,7 +149,7 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
             }
         }
         let k = self.next;
-        decision.law.end = self.plan.piece_end(k);
+        decision.law.end = self.plan.interval_end(k);
         decision.law.v_ref = self.plan.v[k].clone();
         self.next += 1;
         self.since += 1;

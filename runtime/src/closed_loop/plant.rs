@@ -386,7 +386,7 @@ impl NoiseState {
 }
 
 /// Whether time t has reached `arrival`, up to rounding (the end of a
-/// plan's last piece and its T differ in the last bits).
+/// plan's last interval and its T differ in the last bits).
 fn arrived(t: f64, arrival: f64) -> bool {
     t >= arrival - ARRIVAL_TOLERANCE * arrival.abs().max(1.0)
 }

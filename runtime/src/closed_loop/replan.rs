@@ -1,6 +1,6 @@
 //! The shrinking-horizon re-solve shared by the MPCs: the OCP (7), possibly
 //! tightened by a tube's backoffs, solved again from a measured state on
-//! the pieces a plan has left, warm-started at the plan's tail.
+//! the intervals a plan has left, warm-started at the plan's tail.
 //!
 //! The re-solve starts from the tail's nodes and controls without
 //! multipliers. Its first QP has the quasi-Newton Hessian, whose short step
@@ -41,7 +41,7 @@ pub(super) fn replan_settings(settings: &SqpSettings) -> SqpSettings {
 }
 
 /// A plan: node states, controls and duration from a start time (N
-/// pieces).
+/// intervals).
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Plan {
     pub start: f64,
@@ -61,13 +61,13 @@ impl Plan {
         }
     }
 
-    pub fn pieces(&self) -> usize {
+    pub fn intervals(&self) -> usize {
         self.v.len()
     }
 
-    /// The end of piece k (s, since the maneuver started).
-    pub fn piece_end(&self, k: usize) -> f64 {
-        self.start + self.time * (k + 1) as f64 / self.pieces() as f64
+    /// The end of interval k (s, since the maneuver started).
+    pub fn interval_end(&self, k: usize) -> f64 {
+        self.start + self.time * (k + 1) as f64 / self.intervals() as f64
     }
 
     /// The plan's arrival time (s, since the maneuver started).
@@ -76,8 +76,8 @@ impl Plan {
     }
 
     /// `spec` (the first plan's problem, without backoffs) on this plan's
-    /// pieces `next..` from state s, tightened by `backoffs` if given (made
-    /// for those pieces).
+    /// intervals `next..` from state s, tightened by `backoffs` if given (made
+    /// for those intervals).
     pub fn tail_spec(
         &self,
         spec: &OcpSpec,
@@ -85,13 +85,13 @@ impl Plan {
         s: &[f64],
         backoffs: Option<Backoffs>,
     ) -> OcpSpec {
-        let left = self.pieces() - next;
+        let left = self.intervals() - next;
         let (lo, hi) = spec.time;
         OcpSpec {
             initial: s.iter().map(|&x| Some(x)).collect(),
-            pieces: left,
-            time: (lo * left as f64 / spec.pieces as f64, hi),
-            initial_time: self.time * left as f64 / self.pieces() as f64,
+            intervals: left,
+            time: (lo * left as f64 / spec.intervals as f64, hi),
+            initial_time: self.time * left as f64 / self.intervals() as f64,
             backoffs,
             ..spec.clone()
         }
@@ -99,7 +99,7 @@ impl Plan {
 }
 
 /// Re-solves `tail` (a [`Plan::tail_spec`] of `plan` from state s at its
-/// piece `next`) at time t, with soft rows of penalty ρ if `soft` is
+/// interval `next`) at time t, with soft rows of penalty ρ if `soft` is
 /// `Some(ρ)` ([`MultipleShooting::soften`]): the new plan, how its solve
 /// ended and its largest slacks (path excess, target miss; 0 with hard
 /// rows), or why it makes none.

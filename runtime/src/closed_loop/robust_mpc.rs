@@ -2,15 +2,15 @@
 //!
 //! The plan is a tube of Theorem 1 with its law µ = v_ref + K(x − q(t)),
 //! which keeps every state that starts in the tube inside it and every
-//! constraint met, whatever w(t) ∈ W does. At the start of piece k the
+//! constraint met, whatever w(t) ∈ W does. At the start of interval k the
 //! measured state is therefore in the tube, and the MPC tries to do better
-//! from there: it re-plans on the N − k pieces left from a tube that starts
+//! from there: it re-plans on the N − k intervals left from a tube that starts
 //! at the measured state with `Q = εI`, far smaller than the old tube's
 //! cross-section, so its constraints need smaller backoffs and T can drop.
 //!
 //! A re-plan is a few steps of the zero-order scheme
 //! ([`crate::tube::zero_order`]), warm-started: the nominal OCP on the
-//! pieces left, tightened by the old tube's backoffs (times
+//! intervals left, tightened by the old tube's backoffs (times
 //! [`RobustMpc::first_backoffs`] and `1 + margin`) and solved from the old
 //! plan's tail ([`super::replan`]); the LQR law
 //! along its optimum; that law's own tube from `E(x, εI)`, with Ω bounded
@@ -28,7 +28,7 @@ use crate::Model;
 use crate::ocp::{Backoffs, OcpSpec, resimulate};
 use crate::rk4::Rk4;
 use crate::sqp::SqpStatus;
-use crate::tube::propagate::{FeedbackPiece, Tube};
+use crate::tube::propagate::{IntervalFeedback, Tube};
 use crate::tube::verify::{Verdict, verify};
 use crate::tube::zero_order::{ZeroOrder, ZeroOrderSettings, ZeroOrderStatus};
 use crate::tube::zero_order::{feedback_law, tube_backoffs};
@@ -38,7 +38,7 @@ use crate::tube::zero_order::{feedback_law, tube_backoffs};
 /// reproduces the current plan, and only rounding tells them apart.
 const SAME_ARRIVAL: f64 = 1e-12;
 
-/// A verified plan: its centre's nodes, its law on each piece and the
+/// A verified plan: its centre's nodes, its law on each interval and the
 /// backoffs its tube needs at every sample.
 #[derive(Clone, Debug)]
 struct TubePlan {
@@ -55,10 +55,10 @@ impl TubePlan {
         centre: Plan,
         mut tube: Tube,
         backoffs: Backoffs,
-        law: &[FeedbackPiece],
+        law: &[IntervalFeedback],
     ) -> Option<TubePlan> {
         tube.t.iter_mut().for_each(|t| *t += centre.start);
-        let laws = TubeLaw::new(&tube, law, spec.steps_per_piece)?;
+        let laws = TubeLaw::new(&tube, law, spec.steps_per_interval)?;
         Some(TubePlan {
             centre,
             laws,
@@ -66,7 +66,7 @@ impl TubePlan {
         })
     }
 
-    /// The backoffs of pieces `next..`, times `factor`.
+    /// The backoffs of intervals `next..`, times `factor`.
     fn tail_backoffs(&self, next: usize, steps: usize, factor: f64) -> Backoffs {
         let scaled = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
             rows.iter()
@@ -87,13 +87,13 @@ pub struct RobustMpc<'m, M: Model> {
     spec: OcpSpec,
     settings: ZeroOrderSettings,
     plan: TubePlan,
-    /// The plan's next piece.
+    /// The plan's next interval.
     next: usize,
     /// Pieces applied since the last re-plan.
     since: usize,
-    /// Fewest pieces left on which a re-plan is tried.
-    pub min_pieces: usize,
-    /// Re-plan every this many pieces (≥ 1).
+    /// Fewest intervals left on which a re-plan is tried.
+    pub min_intervals: usize,
+    /// Re-plan every this many intervals (≥ 1).
     pub replan_every: usize,
     /// Zero-order steps per re-plan (≥ 1; [`Self::replan`]).
     pub iterations: usize,
@@ -126,7 +126,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
     /// (`settings` are that solve's: the re-plans use its bounder, LQR
     /// weights, margin and `Q(0)`, and its SQP settings with the limits of
     /// [`super::replan`]); `None` unless `first` is solved with a tube.
-    /// `min_pieces` defaults to ⌈(NS − 1)/NQ⌉, as for the nominal MPC.
+    /// `min_intervals` defaults to ⌈(NS − 1)/NQ⌉, as for the nominal MPC.
     pub fn new(
         model: &'m M,
         spec: &OcpSpec,
@@ -153,21 +153,21 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             plan,
             next: 0,
             since: 0,
-            min_pieces: (M::NS - 1).div_ceil(M::NQ),
+            min_intervals: (M::NS - 1).div_ceil(M::NQ),
             replan_every: 1,
             iterations: 2,
             first_backoffs: 0.9,
         })
     }
 
-    /// A verified plan from state x at time t on the pieces left that
+    /// A verified plan from state x at time t on the intervals left that
     /// arrives no later than the current one, and how its nominal solve
     /// ended; or why there is none. Runs up to [`Self::iterations`]
     /// zero-order steps: the first tightened by the current tube's
     /// backoffs times [`Self::first_backoffs`], each next by the tube of
     /// the one before.
     fn replan(&self, t: f64, x: &[f64]) -> Replan<TubePlan> {
-        let steps = self.spec.steps_per_piece;
+        let steps = self.spec.steps_per_interval;
         let factor = 1.0 + self.settings.margin;
         let mut best: Option<(SqpStatus, TubePlan)> = None;
         let mut why = None;
@@ -210,7 +210,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         best.ok_or_else(|| why.expect("one step ran"))
     }
 
-    /// One zero-order step from state x at time t: the OCP on the pieces
+    /// One zero-order step from state x at time t: the OCP on the intervals
     /// `next..` of `from` tightened by `backoffs`, solved from `from`'s
     /// tail; the LQR law along its optimum; that law's tube from
     /// `E(x, εI)` and its verdict.
@@ -222,7 +222,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         next: usize,
         backoffs: Backoffs,
     ) -> Replan<(TubePlan, Verdict)> {
-        let steps = self.spec.steps_per_piece;
+        let steps = self.spec.steps_per_interval;
         let tail = from.tail_spec(&self.spec, next, x, Some(backoffs));
         let settings = &self.settings;
         let (status, (centre, _)) =
@@ -230,7 +230,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
         let keep = |message: String| (status, message);
         let rk4 = Rk4 {
             steps,
-            h: 1.0 / (centre.pieces() * steps) as f64,
+            h: 1.0 / (centre.intervals() * steps) as f64,
         };
         let samples = resimulate(self.model, &rk4, x, &centre.v, centre.time).s;
         let law = feedback_law(
@@ -251,16 +251,20 @@ impl<'m, M: Model> RobustMpc<'m, M> {
 
 impl<M: Model> Controller for RobustMpc<'_, M> {
     fn decide(&mut self, t: f64, s: &[f64]) -> Decision {
-        let pieces = self.plan.centre.pieces();
+        let intervals = self.plan.centre.intervals();
         let mut decision = Decision {
-            law: self.plan.laws.piece(self.next.min(pieces - 1)).clone(),
+            law: self
+                .plan
+                .laws
+                .interval(self.next.min(intervals - 1))
+                .clone(),
             replanned: false,
             status: None,
             message: String::new(),
             solve_seconds: 0.0,
             arrival: self.plan.centre.arrival(),
         };
-        if self.next == pieces {
+        if self.next == intervals {
             // Past the arrival: nothing left to follow.
             decision.law.start = t;
             decision.law.end = t;
@@ -268,7 +272,7 @@ impl<M: Model> Controller for RobustMpc<'_, M> {
         }
         // The first plan was made from s₀ itself.
         let due = t > self.plan.centre.start && self.since >= self.replan_every;
-        if due && pieces - self.next >= self.min_pieces {
+        if due && intervals - self.next >= self.min_intervals {
             let replanned = timed(&mut decision, t, || self.replan(t, s));
             self.since = 0;
             if let Some(plan) = replanned {
@@ -277,7 +281,7 @@ impl<M: Model> Controller for RobustMpc<'_, M> {
                 decision.arrival = self.plan.centre.arrival();
             }
         }
-        decision.law = self.plan.laws.piece(self.next).clone();
+        decision.law = self.plan.laws.interval(self.next).clone();
         self.next += 1;
         self.since += 1;
         decision

@@ -1,22 +1,26 @@
 //! The offline tube's feedback law, applied without re-solving.
 
 use super::{Controller, Decision, Law};
-use crate::tube::propagate::{FeedbackPiece, Tube};
+use crate::tube::propagate::{IntervalFeedback, Tube};
 use nalgebra::DMatrix;
 
-/// `µ(t, x) = v_ref,k + K_k (x − q(t))` on piece k of a solved tube, whose
-/// centre q restarts from the tube's centre at every piece start.
+/// `µ(t, x) = v_ref,k + K_k (x − q(t))` on interval k of a solved tube, whose
+/// centre q restarts from the tube's centre at every interval start.
 #[derive(Clone, Debug)]
 pub struct TubeLaw {
     laws: Vec<Law>,
 }
 
 impl TubeLaw {
-    /// The law of `tube`, sampled `steps_per_piece` times per piece of
+    /// The law of `tube`, sampled `steps_per_interval` times per interval of
     /// `law`; `None` if a sample's Q is not positive definite or the
     /// sizes do not match.
-    pub fn new(tube: &Tube, law: &[FeedbackPiece], steps_per_piece: usize) -> Option<TubeLaw> {
-        if law.is_empty() || tube.t.len() != law.len() * steps_per_piece + 1 {
+    pub fn new(
+        tube: &Tube,
+        law: &[IntervalFeedback],
+        steps_per_interval: usize,
+    ) -> Option<TubeLaw> {
+        if law.is_empty() || tube.t.len() != law.len() * steps_per_interval + 1 {
             return None;
         }
         let n = tube.q[0].len();
@@ -28,15 +32,15 @@ impl TubeLaw {
             })
             .collect::<Option<Vec<_>>>()?;
         let laws = (law.iter().enumerate())
-            .map(|(k, piece)| {
-                let (a, b) = (k * steps_per_piece, (k + 1) * steps_per_piece);
+            .map(|(k, interval)| {
+                let (a, b) = (k * steps_per_interval, (k + 1) * steps_per_interval);
                 Law {
                     start: tube.t[a],
                     end: tube.t[b],
-                    v_ref: piece.v_ref.clone(),
-                    gain: piece.gain.clone(),
+                    v_ref: interval.v_ref.clone(),
+                    gain: interval.gain.clone(),
                     centre: tube.q[a].clone(),
-                    samples: steps_per_piece,
+                    samples: steps_per_interval,
                     inverse_shapes: inverses[a..=b].to_vec(),
                 }
             })
@@ -44,8 +48,8 @@ impl TubeLaw {
         Some(TubeLaw { laws })
     }
 
-    /// The law of piece k.
-    pub(super) fn piece(&self, k: usize) -> &Law {
+    /// The law of interval k.
+    pub(super) fn interval(&self, k: usize) -> &Law {
         &self.laws[k]
     }
 
@@ -56,7 +60,7 @@ impl TubeLaw {
 }
 
 impl Controller for TubeLaw {
-    /// The law of the piece that contains t (the last one after the end).
+    /// The law of the interval that contains t (the last one after the end).
     fn decide(&mut self, t: f64, _s: &[f64]) -> Decision {
         let arrival = self.arrival();
         let tolerance = 1e-9 * arrival.max(1.0);

@@ -11,9 +11,10 @@ use crate::model::state_parts;
 ///
 /// `initial`, `target` and the bounds of θ, u and v have no default; θ̇
 /// is unbounded unless bounded, and the rest defaults as in a scenario
-/// file: T ∈ [`OcpSpec::DEFAULT_TIME`], [`OcpSpec::DEFAULT_PIECES`] pieces
-/// of [`OcpSpec::DEFAULT_STEPS_PER_PIECE`] RK4 steps, path constraints at
-/// the nodes, the guess of T from [`OcpSpec::default_initial_time`].
+/// file: T ∈ [`OcpSpec::DEFAULT_TIME`], [`OcpSpec::DEFAULT_INTERVALS`]
+/// intervals of [`OcpSpec::DEFAULT_STEPS_PER_INTERVAL`] RK4 steps, path
+/// constraints at the nodes, the guess of T from
+/// [`OcpSpec::default_initial_time`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpBuilder {
     initial: Option<Vec<Option<f64>>>,
@@ -23,8 +24,8 @@ pub struct OcpBuilder {
     u: Option<Vec<Bound>>,
     v: Option<Vec<Bound>>,
     time: Bound,
-    pieces: usize,
-    steps_per_piece: usize,
+    intervals: usize,
+    steps_per_interval: usize,
     path_constraints: PathConstraints,
     initial_time: Option<f64>,
 }
@@ -53,8 +54,8 @@ impl OcpSpec {
             u: None,
             v: None,
             time: OcpSpec::DEFAULT_TIME,
-            pieces: OcpSpec::DEFAULT_PIECES,
-            steps_per_piece: OcpSpec::DEFAULT_STEPS_PER_PIECE,
+            intervals: OcpSpec::DEFAULT_INTERVALS,
+            steps_per_interval: OcpSpec::DEFAULT_STEPS_PER_INTERVAL,
             path_constraints: PathConstraints::default(),
             initial_time: None,
         }
@@ -105,15 +106,15 @@ impl OcpBuilder {
         self
     }
 
-    /// N piecewise-constant control pieces.
-    pub fn pieces(mut self, pieces: usize) -> Self {
-        self.pieces = pieces;
+    /// N control intervals (v is constant on each).
+    pub fn intervals(mut self, intervals: usize) -> Self {
+        self.intervals = intervals;
         self
     }
 
-    /// RK4 steps per piece.
-    pub fn steps_per_piece(mut self, steps: usize) -> Self {
-        self.steps_per_piece = steps;
+    /// RK4 steps per interval.
+    pub fn steps_per_interval(mut self, steps: usize) -> Self {
+        self.steps_per_interval = steps;
         self
     }
 
@@ -149,8 +150,8 @@ impl OcpBuilder {
             u,
             v,
             time: self.time,
-            pieces: self.pieces,
-            steps_per_piece: self.steps_per_piece,
+            intervals: self.intervals,
+            steps_per_interval: self.steps_per_interval,
             path_constraints: self.path_constraints,
             initial_time: (self.initial_time)
                 .unwrap_or_else(|| OcpSpec::default_initial_time(self.time)),

@@ -16,8 +16,8 @@ pub enum PathConstraints {
     /// nodes, which the between-node check reports).
     #[default]
     Nodes,
-    /// At the nodes and after every integrator step inside each piece: the
-    /// pieces and every finite bound of θ, θ̇ and u.
+    /// At the nodes and after every integrator step inside each interval:
+    /// the pieces and every finite bound of θ, θ̇ and u.
     Steps,
     /// The pieces not imposed (the bounds at the nodes only).
     Off,
@@ -51,10 +51,10 @@ pub struct OcpSpec {
     pub v: Vec<Bound>,
     /// Bounds of the final time T (s).
     pub time: Bound,
-    /// Number N of piecewise-constant control pieces.
-    pub pieces: usize,
-    /// RK4 steps per piece.
-    pub steps_per_piece: usize,
+    /// Number N of control intervals (v is constant on each).
+    pub intervals: usize,
+    /// RK4 steps per interval.
+    pub steps_per_interval: usize,
     /// Where `c(s) ≤ 0` is imposed.
     pub path_constraints: PathConstraints,
     /// Initial guess of T (s).
@@ -64,12 +64,12 @@ pub struct OcpSpec {
 }
 
 /// Constant tightenings of the path constraints, per sample — the nodes
-/// and the end of every RK4 step, `pieces · steps_per_piece + 1` in all:
+/// and the end of every RK4 step, `intervals · steps_per_interval + 1` in all:
 /// what a tube around the nominal trajectory needs (the zero-order robust
 /// scheme, [`crate::tube::zero_order`]). Where path constraints are imposed
 /// (as [`PathConstraints`] says), at sample j a piece becomes
 /// `c(s) + pieces[j] ≤ 0` and a bound `[lo, hi]` of sᵢ becomes
-/// `[lo + states[j][i], hi − states[j][i]]`; the bounds of v on piece k
+/// `[lo + states[j][i], hi − states[j][i]]`; the bounds of v on interval k
 /// narrow by `inputs[k]` on each side.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Backoffs {
@@ -77,17 +77,17 @@ pub struct Backoffs {
     pub pieces: Vec<Vec<f64>>,
     /// Per sample, per state component.
     pub states: Vec<Vec<f64>>,
-    /// Per piece, per input.
+    /// Per interval, per input.
     pub inputs: Vec<Vec<f64>>,
 }
 
 impl OcpSpec {
     /// The default bounds of the final time T (s).
     pub const DEFAULT_TIME: Bound = (0.05, 10.0);
-    /// The paper's number N of pieces.
-    pub const DEFAULT_PIECES: usize = 10;
-    /// The paper's RK4 steps per piece.
-    pub const DEFAULT_STEPS_PER_PIECE: usize = 10;
+    /// The paper's number N of intervals.
+    pub const DEFAULT_INTERVALS: usize = 10;
+    /// The paper's RK4 steps per interval.
+    pub const DEFAULT_STEPS_PER_INTERVAL: usize = 10;
 
     /// The default guess of T: 1 s, clamped into the bounds `time`.
     pub fn default_initial_time((lo, hi): Bound) -> f64 {
@@ -141,11 +141,11 @@ impl Guess {
     /// controls (`nodes.v`), T within its bounds; else the first problem.
     pub fn fits(&self, spec: &OcpSpec, ns: usize, nq: usize) -> Result<(), SpecError> {
         let mut found = Vec::new();
-        let (nodes, pieces) = (spec.pieces + 1, spec.pieces);
+        let (nodes, intervals) = (spec.intervals + 1, spec.intervals);
         let states = ("rows (one per node)", "entries (one per state component)");
-        let controls = ("rows (one per piece)", "entries (one per control)");
+        let controls = ("rows (one per interval)", "entries (one per control)");
         check::rows(&mut found, "nodes.s", &self.s, (nodes, ns), states);
-        check::rows(&mut found, "nodes.v", &self.v, (pieces, nq), controls);
+        check::rows(&mut found, "nodes.v", &self.v, (intervals, nq), controls);
         check::within(&mut found, "T".into(), (self.time, None), "time", spec.time);
         SpecError::first(found)
     }
@@ -179,8 +179,8 @@ mod tests {
             u: vec![(-1.0, 1.0)],
             v: vec![(-1.0, 1.0)],
             time: (0.1, 10.0),
-            pieces: 2,
-            steps_per_piece: 1,
+            intervals: 2,
+            steps_per_interval: 1,
             path_constraints: PathConstraints::Off,
             initial_time: 1.0,
             backoffs: None,

@@ -37,7 +37,7 @@ pub struct NominalSolution {
     pub node_t: Vec<f64>,
     /// Node states s_k.
     pub node_s: Vec<Vec<f64>>,
-    /// Controls v_k (one per piece).
+    /// Controls v_k (one per interval).
     pub node_v: Vec<Vec<f64>>,
     /// The multipliers of the NLP's rows (defects, then path rows) from the
     /// last QP.
@@ -175,14 +175,14 @@ pub(crate) fn solve_valid<M: Model>(
     }
     let result = sqp::solve(&mut nlp, settings, log);
     let spec = nlp.spec().clone();
-    let (n, ns) = (spec.pieces, M::NS);
+    let (n, ns) = (spec.intervals, M::NS);
     let (node_s, node_v, time) = nlp.unpack(&result.x);
     let node_t = (0..=n).map(|k| time * k as f64 / n as f64).collect();
     let max_defect = defects(model, &nlp.rk4(), &node_s, &node_v, time);
     let mut bounds = vec![0.0; M::MEASURES.len()];
     model.measure_bounds(&vec![0.0; ns], &vec![0.0; M::NW], &mut bounds);
     let fine_rk4 = Rk4 {
-        steps: spec.steps_per_piece * substeps,
+        steps: spec.steps_per_interval * substeps,
         h: nlp.rk4().h / substeps as f64,
     };
     let fine = resimulate(model, &fine_rk4, &node_s[0], &node_v, time);
@@ -205,13 +205,13 @@ pub(crate) fn solve_valid<M: Model>(
     }
 }
 
-/// `max |Φ(s_k, v_k, T) − s_{k+1}|` over the pieces.
+/// `max |Φ(s_k, v_k, T) − s_{k+1}|` over the intervals.
 fn defects<M: Model>(model: &M, rk4: &Rk4, s: &[Vec<f64>], v: &[Vec<f64>], t: f64) -> f64 {
     let mut work = Rk4Work::new::<M>();
     let mut end = vec![0.0; M::NS];
     let mut worst: f64 = 0.0;
     for k in 0..v.len() {
-        rk4.piece(
+        rk4.interval(
             model,
             &s[k],
             &v[k],
@@ -229,9 +229,9 @@ fn defects<M: Model>(model: &M, rk4: &Rk4, s: &[Vec<f64>], v: &[Vec<f64>], t: f6
     worst
 }
 
-/// Simulates from `s0` under the piecewise-constant controls `v` (one piece
-/// each, `rk4` per piece), from one continuous initial state — not from the
-/// nodes — recording every step.
+/// Simulates from `s0` under the piecewise-constant controls `v` (one
+/// interval each, `rk4` per interval), from one continuous initial state —
+/// not from the nodes — recording every step.
 pub fn resimulate<M: Model>(
     model: &M,
     rk4: &Rk4,
@@ -256,7 +256,7 @@ pub fn resimulate<M: Model>(
     let mut end = vec![0.0; M::NS];
     for (k, vk) in v.iter().enumerate() {
         let t0 = k as f64 * rk4.steps as f64 * dt;
-        rk4.piece(
+        rk4.interval(
             model,
             &x,
             vk,

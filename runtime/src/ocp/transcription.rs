@@ -6,18 +6,18 @@
 //! constraint pieces `c(s)/β ≤ 0` at the interior nodes (not at the boundary
 //! nodes, whose fixed parts the scenario checks), and with
 //! [`PathConstraints::Steps`] every path constraint — the pieces and the
-//! finite θ, θ̇, u bounds — after every RK4 step inside each piece, as
+//! finite θ, θ̇, u bounds — after every RK4 step inside each interval, as
 //! functions of `(s_k, v_k, T)` through the forward sensitivity. The nodes'
 //! bounds are variable bounds; given components of `s₀`, `s_N` are fixed
-//! through them. v is constant on a piece, so its bounds hold everywhere.
-//! Element k of the Lagrangian is `(s_k, v_k, T)` with piece k's defect and
+//! through them. v is constant on an interval, so its bounds hold everywhere.
+//! Element k of the Lagrangian is `(s_k, v_k, T)` with interval k's defect and
 //! its path constraints.
 //!
 //! **Soft rows** ([`MultipleShooting::soften`]), for re-plans from a
 //! measured state that noise has pushed where the hard rows cannot hold:
 //! the interior nodes' bounds become rows too, and every path row r of
-//! piece k reads `row − σ_{k,r} ≤ 0` with a slack `σ_{k,r} ≥ 0` shared by
-//! that row's samples in the piece (the node and every inner step). The
+//! interval k reads `row − σ_{k,r} ≤ 0` with a slack `σ_{k,r} ≥ 0` shared by
+//! that row's samples in the interval (the node and every inner step). The
 //! target is soft too: each given component of s_N is free within its
 //! bounds, with the rows `±(s_N,i − s_T,i)/w − σ_i ≤ 0` (w the width of
 //! its bound, 1 if none). The objective becomes `T + ρ Σ σ`, the exact ℓ₁
@@ -44,7 +44,7 @@ pub struct MultipleShooting<'m, M: Model> {
     /// Buffers.
     sens: Vec<f64>,
     x_end: Vec<f64>,
-    /// Forward traces of every piece at `traced_x` (from the last Jacobian
+    /// Forward traces of every interval at `traced_x` (from the last Jacobian
     /// evaluation), reused by the exact Hessian.
     traces: Vec<Trace>,
     traced_x: Vec<f64>,
@@ -71,7 +71,7 @@ impl<M: Model> MultipleShooting<'_, M> {
     }
     /// Index of T.
     pub fn t(&self) -> usize {
-        self.spec.pieces * Self::stride() + M::NS
+        self.spec.intervals * Self::stride() + M::NS
     }
     /// Path-constraint rows at node k: none at the fixed start, the pieces
     /// at interior nodes, and the bounds too when soft.
@@ -83,51 +83,51 @@ impl<M: Model> MultipleShooting<'_, M> {
             _ => self.rows.at_node(),
         }
     }
-    /// Slacks per piece: one per kind of path row (soft rows only).
-    fn slacks_per_piece(&self) -> usize {
+    /// Slacks per interval: one per kind of path row (soft rows only).
+    fn slacks_per_interval(&self) -> usize {
         match (self.soft, self.spec.path_constraints) {
             (Some(_), PathConstraints::Nodes | PathConstraints::Steps) => self.rows.at_step(),
             _ => 0,
         }
     }
-    /// Index of the slack of row kind r in piece k.
+    /// Index of the slack of row kind r in interval k.
     fn slack(&self, k: usize, r: usize) -> usize {
-        self.t() + 1 + k * self.slacks_per_piece() + r
+        self.t() + 1 + k * self.slacks_per_interval() + r
     }
     /// Index of the slack of the target's j-th soft component.
     fn target_slack(&self, j: usize) -> usize {
-        self.t() + 1 + self.spec.pieces * self.slacks_per_piece() + j
+        self.t() + 1 + self.spec.intervals * self.slacks_per_interval() + j
     }
-    /// Path-constraint rows after each inner step `1..steps` of a piece.
+    /// Path-constraint rows after each inner step `1..steps` of an interval.
     fn step_rows(&self) -> usize {
         match self.spec.path_constraints {
             PathConstraints::Steps => self.rows.at_step(),
             _ => 0,
         }
     }
-    /// Path-constraint rows of piece k: at node k and after its inner steps.
-    fn rows_per_piece(&self, k: usize) -> usize {
-        self.node_rows(k) + (self.spec.steps_per_piece - 1) * self.step_rows()
+    /// Path-constraint rows of interval k: at node k and after its inner steps.
+    fn rows_per_interval(&self, k: usize) -> usize {
+        self.node_rows(k) + (self.spec.steps_per_interval - 1) * self.step_rows()
     }
     fn first_row(&self, k: usize) -> usize {
-        (0..k).map(|j| self.rows_per_piece(j)).sum()
+        (0..k).map(|j| self.rows_per_interval(j)).sum()
     }
     /// The soft rows' parts: `row − σ` on every soft path row, the target's
     /// rows, and their Jacobian entries, which `jacobian_structure` puts
     /// last (`entries`).
     fn soft_parts(&self, x: &[f64], values: &mut [f64], entries: Option<&mut [f64]>) {
-        let per_piece = self.slacks_per_piece();
+        let per_interval = self.slacks_per_interval();
         let n_eq = self.n_eq();
-        if per_piece > 0 {
-            for k in 0..self.spec.pieces {
+        if per_interval > 0 {
+            for k in 0..self.spec.intervals {
                 let first = n_eq + self.first_row(k);
-                for i in 0..self.rows_per_piece(k) {
-                    values[first + i] -= x[self.slack(k, i % per_piece)];
+                for i in 0..self.rows_per_interval(k) {
+                    values[first + i] -= x[self.slack(k, i % per_interval)];
                 }
             }
         }
-        let row = n_eq + self.first_row(self.spec.pieces);
-        let s_n = Self::s(self.spec.pieces);
+        let row = n_eq + self.first_row(self.spec.intervals);
+        let s_n = Self::s(self.spec.intervals);
         for (j, &(i, target, weight)) in self.soft_target.iter().enumerate() {
             let excess = weight * (x[s_n + i] - target);
             let sigma = x[self.target_slack(j)];
@@ -135,8 +135,8 @@ impl<M: Model> MultipleShooting<'_, M> {
             values[row + 2 * j + 1] = -excess - sigma;
         }
         if let Some(entries) = entries {
-            let path = if per_piece > 0 {
-                self.first_row(self.spec.pieces)
+            let path = if per_interval > 0 {
+                self.first_row(self.spec.intervals)
             } else {
                 0
             };
@@ -153,13 +153,13 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     /// Transcribes `spec` for `model`.
     pub fn new(model: &'m M, spec: OcpSpec) -> Self {
         let rk4 = Rk4 {
-            steps: spec.steps_per_piece,
-            h: 1.0 / (spec.pieces * spec.steps_per_piece) as f64,
+            steps: spec.steps_per_interval,
+            h: 1.0 / (spec.intervals * spec.steps_per_interval) as f64,
         };
         let np = n_params::<M>();
         MultipleShooting {
             model,
-            traces: vec![Trace::default(); spec.pieces],
+            traces: vec![Trace::default(); spec.intervals],
             traced_x: Vec::new(),
             guess: None,
             soft: None,
@@ -209,7 +209,7 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     /// [`Guess::new`]) instead of the default interpolation.
     pub fn warm_start(&mut self, guess: Guess) {
         assert!(
-            guess.s().len() == self.spec.pieces + 1
+            guess.s().len() == self.spec.intervals + 1
                 && guess.s().iter().all(|s| s.len() == M::NS)
                 && guess.v().iter().all(|v| v.len() == M::NQ),
             "a guess made for another problem"
@@ -222,14 +222,14 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
         &self.spec
     }
 
-    /// The RK4 scheme of one piece.
+    /// The RK4 scheme of one interval.
     pub fn rk4(&self) -> Rk4 {
         self.rk4
     }
 
     /// The node states s₀…s_N, controls v₀…v_{N−1} and T of a point x.
     pub fn unpack(&self, x: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
-        let n = self.spec.pieces;
+        let n = self.spec.intervals;
         let s = (0..=n).map(|k| x[Self::s(k)..][..M::NS].to_vec()).collect();
         let v = (0..n).map(|k| x[Self::v(k)..][..M::NQ].to_vec()).collect();
         (s, v, x[self.t()])
@@ -238,26 +238,26 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
 
 impl<M: Model> Nlp for MultipleShooting<'_, M> {
     fn n_vars(&self) -> usize {
-        self.t() + 1 + self.spec.pieces * self.slacks_per_piece() + self.soft_target.len()
+        self.t() + 1 + self.spec.intervals * self.slacks_per_interval() + self.soft_target.len()
     }
 
     fn n_eq(&self) -> usize {
-        self.spec.pieces * M::NS
+        self.spec.intervals * M::NS
     }
 
     fn n_ineq(&self) -> usize {
-        self.first_row(self.spec.pieces) + 2 * self.soft_target.len()
+        self.first_row(self.spec.intervals) + 2 * self.soft_target.len()
     }
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
         let (nq, sp) = (M::NQ, &self.spec);
         let state = sp.state_bounds();
         let backoffs = sp.backoffs.as_ref();
-        for k in 0..=sp.pieces {
+        for k in 0..=sp.intervals {
             let s = Self::s(k);
-            let sample = backoffs.map(|b| &b.states[k * sp.steps_per_piece]);
+            let sample = backoffs.map(|b| &b.states[k * sp.steps_per_interval]);
             // Soft interior nodes hold their bounds as rows (node N has none).
-            let as_rows = self.soft.is_some() && k < sp.pieces && self.node_rows(k) > 0;
+            let as_rows = self.soft.is_some() && k < sp.intervals && self.node_rows(k) > 0;
             for (i, &b) in state.iter().enumerate() {
                 (lb[s + i], ub[s + i]) = if as_rows {
                     (f64::NEG_INFINITY, f64::INFINITY)
@@ -265,14 +265,14 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                     narrowed(b, sample.map_or(0.0, |d| d[i]))
                 };
             }
-            if k < sp.pieces {
+            if k < sp.intervals {
                 for i in 0..nq {
                     let d = backoffs.map_or(0.0, |b| b.inputs[k][i]);
                     (lb[Self::v(k) + i], ub[Self::v(k) + i]) = narrowed(sp.v[i], d);
                 }
             }
         }
-        let target = (self.soft_target.is_empty()).then_some((Self::s(sp.pieces), &sp.target));
+        let target = (self.soft_target.is_empty()).then_some((Self::s(sp.intervals), &sp.target));
         for (first, fixed) in std::iter::once((0, &sp.initial)).chain(target) {
             for (i, value) in fixed.iter().enumerate() {
                 if let Some(v) = *value {
@@ -303,7 +303,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             return;
         }
         let sp = &self.spec;
-        let (nq, n) = (M::NQ, sp.pieces as f64);
+        let (nq, n) = (M::NQ, sp.intervals as f64);
         let [_, velocities, u] = crate::model::state_parts::<M>();
         let ends: Vec<(f64, f64)> = sp
             .initial
@@ -311,7 +311,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             .zip(&sp.target)
             .map(|(a, b)| (a.or(*b).unwrap_or(0.0), b.or(*a).unwrap_or(0.0)))
             .collect();
-        for k in 0..=sp.pieces {
+        for k in 0..=sp.intervals {
             let a = k as f64 / n;
             for (i, (s0, s1)) in ends.iter().enumerate() {
                 x[Self::s(k) + i] = (1.0 - a) * s0 + a * s1;
@@ -319,7 +319,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             for i in velocities.clone() {
                 x[Self::s(k) + i] = 0.0;
             }
-            if k < sp.pieces {
+            if k < sp.intervals {
                 for i in 0..nq {
                     let (u0, u1) = ends[u.start + i];
                     x[Self::v(k) + i] = (u1 - u0) / sp.initial_time;
@@ -344,34 +344,34 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         let t = self.t();
         let mut e = Vec::new();
         let shooting_cols = |k: usize| (Self::s(k)..Self::s(k) + ns + nq).chain(std::iter::once(t));
-        for k in 0..self.spec.pieces {
+        for k in 0..self.spec.intervals {
             for i in 0..ns {
                 e.extend(shooting_cols(k).map(|c| (k * ns + i, c)));
                 e.push((k * ns + i, Self::s(k + 1) + i));
             }
         }
         let n_eq = self.n_eq();
-        for k in 0..self.spec.pieces {
+        for k in 0..self.spec.intervals {
             let mut row = n_eq + self.first_row(k);
             for _ in 0..self.node_rows(k) {
                 e.extend((Self::s(k)..Self::s(k) + ns).map(|c| (row, c)));
                 row += 1;
             }
-            for _ in self.node_rows(k)..self.rows_per_piece(k) {
+            for _ in self.node_rows(k)..self.rows_per_interval(k) {
                 e.extend(shooting_cols(k).map(|c| (row, c)));
                 row += 1;
             }
         }
-        if self.slacks_per_piece() > 0 {
-            for k in 0..self.spec.pieces {
+        if self.slacks_per_interval() > 0 {
+            for k in 0..self.spec.intervals {
                 let first = n_eq + self.first_row(k);
-                for i in 0..self.rows_per_piece(k) {
-                    e.push((first + i, self.slack(k, i % self.slacks_per_piece())));
+                for i in 0..self.rows_per_interval(k) {
+                    e.push((first + i, self.slack(k, i % self.slacks_per_interval())));
                 }
             }
         }
-        let row = n_eq + self.first_row(self.spec.pieces);
-        let s_n = Self::s(self.spec.pieces);
+        let row = n_eq + self.first_row(self.spec.intervals);
+        let s_n = Self::s(self.spec.intervals);
         for (j, &(i, _, _)) in self.soft_target.iter().enumerate() {
             for side in [row + 2 * j, row + 2 * j + 1] {
                 e.extend([(side, s_n + i), (side, self.target_slack(j))]);
@@ -388,11 +388,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         // Jacobian entries are written in `jacobian_structure` order: first
         // every defect row, then every path row; track both cursors.
         let mut defect_entry = 0;
-        let mut path_entry = self.spec.pieces * ns * (np + 1);
-        let steps = self.spec.steps_per_piece;
+        let mut path_entry = self.spec.intervals * ns * (np + 1);
+        let steps = self.spec.steps_per_interval;
         let step_rows = self.step_rows();
         self.work.record = jacobian.is_some();
-        for k in 0..self.spec.pieces {
+        for k in 0..self.spec.intervals {
             let s_k = &x[Self::s(k)..Self::s(k) + ns];
             let v_k = &x[Self::v(k)..Self::v(k) + nq];
             let mut row = n_eq + self.first_row(k);
@@ -414,11 +414,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
                 }
                 row += node_rows;
             }
-            // Integrate the piece; the rows after the inner steps.
+            // Integrate the interval; the rows after the inner steps.
             let sens = jacobian.is_some().then_some(&mut self.sens[..]);
             let (model, rows, jac_ref) = (self.model, &mut self.rows, &mut jacobian);
             let backoffs = self.spec.backoffs.as_ref();
-            self.rk4.piece(
+            self.rk4.interval(
                 model,
                 s_k,
                 v_k,
@@ -468,7 +468,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         }
     }
 
-    /// Per piece: the second-order adjoint of RK4 with the defect
+    /// Per interval: the second-order adjoint of RK4 with the defect
     /// multipliers and the path rows after the inner steps
     /// ([`Rk4::lagrangian_hessian`]), plus the generated constraint Hessians
     /// at the node.
@@ -483,7 +483,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             self.constraints(x, &mut c, Some(&mut j));
         }
         let step_rows = self.step_rows();
-        for k in 0..self.spec.pieces {
+        for k in 0..self.spec.intervals {
             let block = &mut blocks[k];
             block.clear();
             block.resize(np * np, 0.0);
@@ -522,13 +522,13 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     fn elements(&self) -> Vec<Element> {
         let (ns, nq) = (M::NS, M::NQ);
         let n_eq = self.n_eq();
-        (0..self.spec.pieces)
+        (0..self.spec.intervals)
             .map(|k| {
                 let mut vars: Vec<usize> = (Self::s(k)..Self::s(k) + ns + nq).collect();
                 vars.push(self.t());
                 let first = n_eq + self.first_row(k);
                 let constraints = (k * ns..(k + 1) * ns)
-                    .chain(first..first + self.rows_per_piece(k))
+                    .chain(first..first + self.rows_per_interval(k))
                     .collect();
                 Element {
                     vars,

@@ -9,7 +9,7 @@ use crate::model::state_parts;
 impl OcpSpec {
     /// Every problem of the spec for `model`, in field order: each state
     /// of `NS` finite entries (or free), every bound non-empty with as
-    /// many as its part of the state has ([`state_parts`]) and `NQ` of v, `0 < time.0 ≤ time.1 < ∞`, at least one piece and one
+    /// many as its part of the state has ([`state_parts`]) and `NQ` of v, `0 < time.0 ≤ time.1 < ∞`, at least one interval and one
     /// step, `initial_time` within `time`, backoffs of the transcription's
     /// sizes; then the fixed entries of both boundary states within their
     /// bounds and, where path constraints are imposed, a boundary state
@@ -40,8 +40,13 @@ impl OcpSpec {
             check::bounds(&mut found, field, bounds, n);
         }
         check::time_bounds(&mut found, "time", self.time);
-        check::at_least_one(&mut found, "pieces", self.pieces, "piece");
-        check::at_least_one(&mut found, "steps_per_piece", self.steps_per_piece, "step");
+        check::at_least_one(&mut found, "intervals", self.intervals, "interval");
+        check::at_least_one(
+            &mut found,
+            "steps_per_interval",
+            self.steps_per_interval,
+            "step",
+        );
         let initial_time = (self.initial_time, None);
         check::within(
             &mut found,
@@ -52,14 +57,14 @@ impl OcpSpec {
         );
         if let Some(b) = &self.backoffs {
             let samples = (
-                self.pieces * self.steps_per_piece + 1,
+                self.intervals * self.steps_per_interval + 1,
                 "rows (one per sample)",
             );
-            let pieces = (self.pieces, "rows (one per piece)");
+            let intervals = (self.intervals, "rows (one per interval)");
             let sizes = [
                 ("backoffs.pieces", &b.pieces, samples, M::CONSTRAINTS.len()),
                 ("backoffs.states", &b.states, samples, M::NS),
-                ("backoffs.inputs", &b.inputs, pieces, M::NQ),
+                ("backoffs.inputs", &b.inputs, intervals, M::NQ),
             ];
             for (field, rows, (n, rows_are), width) in sizes {
                 check::rows(&mut found, field, rows, (n, width), (rows_are, "entries"));

@@ -1,4 +1,4 @@
-//! Exact Hessian of `λᵀ x_end(p)` for one RK4 piece (second-order adjoint).
+//! Exact Hessian of `λᵀ x_end(p)` for one RK4 interval (second-order adjoint).
 //!
 //! For a computation built from nonlinear maps φᵢ(uᵢ) glued by linear ones,
 //! `∇²ψ = Σᵢ (∂uᵢ/∂p)ᵀ ∇²(ūᵢᵀ φᵢ)(uᵢ) (∂uᵢ/∂p)`, where ūᵢ is the adjoint of
@@ -8,10 +8,10 @@
 //! The forward pass records every stage's y and `Y = ∂y/∂(x₀, p, T)`; a
 //! reverse sweep through the RK4 combinations yields each k̄ (and adds the
 //! path terms `μᵀc(x_j, p)` after inner steps), and the sum above gives the
-//! Hessian from the ODE's own second derivatives ([`PieceOde`]) with no
+//! Hessian from the ODE's own second derivatives ([`IntervalOde`]) with no
 //! finite differences.
 
-use super::{NominalOde, PieceOde, Rk4, Trace};
+use super::{IntervalOde, NominalOde, Rk4, Trace};
 use crate::Model;
 
 /// A path term's gradient and Hessian over `(x, p)` at an inner step.
@@ -21,7 +21,7 @@ impl Rk4 {
     /// [`Rk4::integrated_hessian`] for the nominal ODE of `m`, with path
     /// terms over the state only: `path(j, x_j)` gives the gradient and
     /// Hessian (NS and NS × NS) of the multiplier-weighted path constraints
-    /// after inner step j (it is not asked at the piece's end, which the
+    /// after inner step j (it is not asked at the interval's end, which the
     /// next node's constraints cover).
     pub fn lagrangian_hessian<M: Model>(
         &self,
@@ -57,15 +57,15 @@ impl Rk4 {
     }
 
     /// `∇²_{(x₀,p,T)} (λᵀ x_end + Σⱼ μⱼᵀ c(x_j, p))` (row-major
-    /// `nc × nc`, nc = nx + np + 1, added to `out`) for a piece that
+    /// `nc × nc`, nc = nx + np + 1, added to `out`) for an interval that
     /// [`Rk4::integrate`] integrated with `record` set and sensitivities on
     /// (its trace taken with [`Rk4Work::swap_trace`](super::Rk4Work::swap_trace)).
     ///
     /// `path(j, x_j)` gives, after step j (`1..=steps`, the last one being
-    /// the piece's end), the gradient and Hessian over `(x, p)` (nx + np and
+    /// the interval's end), the gradient and Hessian over `(x, p)` (nx + np and
     /// its square) of the multiplier-weighted path constraints there.
     #[allow(clippy::too_many_arguments)]
-    pub fn integrated_hessian<O: PieceOde>(
+    pub fn integrated_hessian<O: IntervalOde>(
         &self,
         ode: &mut O,
         p: &[f64],

@@ -1,7 +1,7 @@
 //! Explicit RK4 on the time-scaled system, with forward sensitivities.
 //!
-//! On `τ ∈ [0, 1]` with final time T, a piece integrates
-//! `dx/dτ = T F(x, p)` ([`PieceOde`]; for the nominal OCP
+//! On `τ ∈ [0, 1]` with final time T, an interval integrates
+//! `dx/dτ = T F(x, p)` ([`IntervalOde`]; for the nominal OCP
 //! `F(x, v) = f(x, 0) + G v`, [`NominalOde`]) with p constant, taking
 //! `steps` RK4 steps of size h. The sensitivity `S = ∂x/∂(x₀, p, T)` obeys
 //! `dS/dτ = T (∂F/∂x S + ∂F/∂p E) + F e_Tᵀ` and is integrated by the same
@@ -11,10 +11,10 @@
 use crate::Model;
 
 mod hessian;
-mod piece_ode;
+mod interval_ode;
 
-pub use piece_ode::{NominalOde, PieceOde};
-/// Scratch space for [`Rk4::piece`] (allocated once per model size).
+pub use interval_ode::{IntervalOde, NominalOde};
+/// Scratch space for [`Rk4::interval`] (allocated once per model size).
 #[derive(Clone, Debug)]
 pub struct Rk4Work {
     x: Vec<f64>,
@@ -22,7 +22,8 @@ pub struct Rk4Work {
     k: [Vec<f64>; 4],
     s_stage: Vec<f64>,
     ks: [Vec<f64>; 4],
-    /// Whether [`Rk4::piece`] records a [`Trace`] (for [`Rk4::lagrangian_hessian`]).
+    /// Whether [`Rk4::interval`] records a [`Trace`] (for
+    /// [`Rk4::lagrangian_hessian`]).
     pub record: bool,
     trace: Trace,
 }
@@ -39,8 +40,8 @@ pub struct Trace {
 }
 
 impl Rk4Work {
-    /// Exchanges the recorded trace of the last piece with `other` (so a
-    /// caller can keep one trace per piece without reallocating).
+    /// Exchanges the recorded trace of the last interval with `other` (so a
+    /// caller can keep one trace per interval without reallocating).
     pub fn swap_trace(&mut self, other: &mut Trace) {
         std::mem::swap(&mut self.trace, other);
     }
@@ -54,12 +55,13 @@ impl Trace {
     }
 }
 
-/// RK4 on one shooting piece of a model.
+/// RK4 on one shooting interval of a model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rk4 {
-    /// Steps per piece.
+    /// Steps per interval.
     pub steps: usize,
-    /// Step size in scaled time τ (`1 / (N · steps)` for N pieces on [0, 1]).
+    /// Step size in scaled time τ (`1 / (N · steps)` for N intervals on
+    /// [0, 1]).
     pub h: f64,
 }
 
@@ -74,7 +76,8 @@ impl Rk4Work {
         Self::with_dims(M::NS, M::NQ)
     }
 
-    /// Scratch space for a [`PieceOde`] with `nx` states and `np` parameters.
+    /// Scratch space for an [`IntervalOde`] with `nx` states and `np`
+    /// parameters.
     pub fn with_dims(nx: usize, np: usize) -> Self {
         let nc = nx + np + 1;
         let v = |n: usize| vec![0.0; n];
@@ -91,10 +94,10 @@ impl Rk4Work {
 }
 
 impl Rk4 {
-    /// Integrates one piece of the nominal ODE of `m` ([`Rk4::integrate`]
+    /// Integrates one interval of the nominal ODE of `m` ([`Rk4::integrate`]
     /// with [`NominalOde`]).
     #[allow(clippy::too_many_arguments)]
-    pub fn piece<M: Model>(
+    pub fn interval<M: Model>(
         &self,
         m: &M,
         x0: &[f64],
@@ -109,12 +112,13 @@ impl Rk4 {
         self.integrate(&mut ode, x0, v, t, x_end, sens, work, after_step);
     }
 
-    /// Integrates one piece from `x0` with parameters `p` and final time `t`;
-    /// writes the end state to `x_end` and, if `sens` is given, `∂x_end/∂(x₀,
-    /// p, T)` (nx × (nx + np + 1), row-major) to it. `after_step(j, x, S)`
-    /// sees the state (and sensitivity) after each step `j = 1..=steps`.
+    /// Integrates one interval from `x0` with parameters `p` and final time
+    /// `t`; writes the end state to `x_end` and, if `sens` is given,
+    /// `∂x_end/∂(x₀, p, T)` (nx × (nx + np + 1), row-major) to it.
+    /// `after_step(j, x, S)` sees the state (and sensitivity) after each step
+    /// `j = 1..=steps`.
     #[allow(clippy::too_many_arguments)]
-    pub fn integrate<O: PieceOde>(
+    pub fn integrate<O: IntervalOde>(
         &self,
         ode: &mut O,
         x0: &[f64],

@@ -68,7 +68,7 @@
 //! let scenario = Scenario::from_toml_str(vitrum_models::YOUBOT_GLASS_SCENARIO, "youbot_glass.toml")?;
 //! let mut model = vitrum_models::YoubotGlass::default();
 //! let ocp = scenario.resolve(&mut model)?;
-//! assert_eq!((ocp.pieces, ocp.steps_per_piece), (10, 10));
+//! assert_eq!((ocp.intervals, ocp.steps_per_interval), (10, 10));
 //! let u2 = ocp.initial[7].unwrap(); // the gravity-holding u₂(0)
 //! assert!((u2 - 4.699).abs() < 1e-3);
 //! # Ok::<(), vitrum::scenario::ScenarioError>(())

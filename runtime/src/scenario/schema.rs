@@ -135,9 +135,9 @@ impl Default for Transcription {
     /// The paper's: N = 10 pieces of 10 RK4 steps, constraints at the nodes.
     fn default() -> Self {
         Self {
-            pieces: OcpSpec::DEFAULT_PIECES,
+            pieces: OcpSpec::DEFAULT_INTERVALS,
             integrator: Integrator::Rk4,
-            steps_per_piece: OcpSpec::DEFAULT_STEPS_PER_PIECE,
+            steps_per_piece: OcpSpec::DEFAULT_STEPS_PER_INTERVAL,
             path_constraints: PathConstraints::Nodes,
             initial_time: None,
             starts: None,

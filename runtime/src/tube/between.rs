@@ -32,10 +32,10 @@
 
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, unpack};
-use super::propagate::{FeedbackPiece, Tube};
+use super::propagate::{IntervalFeedback, Tube};
 use super::support::support;
 use crate::Model;
-use crate::rk4::{NominalOde, PieceOde, Rk4, Rk4Work};
+use crate::rk4::{IntervalOde, NominalOde, Rk4, Rk4Work};
 
 /// RK4 parts per step of the tube: 8 makes the Hermite error 8⁴ = 4096
 /// times smaller than over the whole step.
@@ -53,8 +53,8 @@ pub struct Rise {
 }
 
 /// The rise of every row of `tube` (the tube of `law`, the same number of
-/// samples in each of its pieces) between its samples.
-pub fn rise<M: Model>(model: &M, tube: &Tube, law: &[FeedbackPiece]) -> Rise {
+/// samples in each of its intervals) between its samples.
+pub fn rise<M: Model>(model: &M, tube: &Tube, law: &[IntervalFeedback]) -> Rise {
     let (ns, nc) = (M::NS, M::CONSTRAINTS.len());
     let samples = tube.q.len();
     let mut rise = Rise {
@@ -65,7 +65,7 @@ pub fn rise<M: Model>(model: &M, tube: &Tube, law: &[FeedbackPiece]) -> Rise {
     assert_eq!(
         steps * law.len(),
         samples - 1,
-        "one law piece per {steps} steps"
+        "one interval of the law per {steps} steps"
     );
     let mut along = TubeRows::new(model, &tube.disturbance);
     for j in 0..samples - 1 {
@@ -125,13 +125,13 @@ impl<'m, M: Model> TubeRows<'m, M> {
         }
     }
 
-    /// The rise of step j of `tube` under `piece`, its piece of the law.
-    fn step_rise(&mut self, tube: &Tube, j: usize, piece: &FeedbackPiece) -> StepRise {
+    /// The rise of step j of `tube` under `interval`, its interval of the law.
+    fn step_rise(&mut self, tube: &Tube, j: usize, interval: &IntervalFeedback) -> StepRise {
         let (l, ns, nc) = (self.layout, M::NS, M::CONSTRAINTS.len());
         let dt = tube.t[j + 1] - tube.t[j];
         let mut p = vec![0.0; l.np()];
-        p[..l.nv].copy_from_slice(&piece.v_ref);
-        p[l.gain(0, 0)..l.lambda()].copy_from_slice(&piece.gain);
+        p[..l.nv].copy_from_slice(&interval.v_ref);
+        p[l.gain(0, 0)..l.lambda()].copy_from_slice(&interval.gain);
         p[l.lambda()] = tube.lambda[j];
         p[l.kappa()] = tube.kappa[j];
         self.ode.set_omega(&tube.omega_n[j]);
@@ -157,7 +157,7 @@ impl<'m, M: Model> TubeRows<'m, M> {
         );
         let at: Vec<RowsAt> = points
             .iter()
-            .map(|x| self.rows_at(x, &piece.v_ref))
+            .map(|x| self.rows_at(x, &interval.v_ref))
             .collect();
         let h = rk4.h;
         let value = |x: &RowsAt, r: usize| x.centre[r] + x.tube[r];

@@ -4,7 +4,7 @@
 //! Along samples `s_j` of a trajectory (one per integrator step), with
 //! `A(t) = ∂f/∂s` interpolated linearly between samples, the Riccati ODE
 //! `−Ṗ = AᵀP + PA − P G R⁻¹ Gᵀ P + W`, `P(T) = W_T`, is integrated backwards
-//! by RK4; each piece gets the gain `K = −R⁻¹GᵀP` at its first sample. W,
+//! by RK4; each interval gets the gain `K = −R⁻¹GᵀP` at its first sample. W,
 //! R, W_T are diagonal.
 
 use crate::Model;
@@ -26,13 +26,13 @@ pub struct LqrWeights {
     pub terminal: Vec<f64>,
 }
 
-/// Per piece, the gain K (NQ × NS, row-major) at its first sample; `samples`
-/// holds `pieces · steps_per_piece + 1` states, `dt` apart.
+/// Per interval, the gain K (NQ × NS, row-major) at its first sample; `samples`
+/// holds `intervals · steps_per_interval + 1` states, `dt` apart.
 pub fn lqr_gains<M: Model>(
     model: &M,
     samples: &[Vec<f64>],
     dt: f64,
-    steps_per_piece: usize,
+    steps_per_interval: usize,
     weights: &LqrWeights,
 ) -> Vec<Vec<f64>> {
     let (n, m) = (M::NS, M::NQ);
@@ -72,7 +72,7 @@ pub fn lqr_gains<M: Model>(
         })
         .collect();
     let last = samples.len() - 1;
-    let mut gains = vec![Vec::new(); last / steps_per_piece];
+    let mut gains = vec![Vec::new(); last / steps_per_interval];
     let gain = |p: &[f64]| -> Vec<f64> {
         let mut k = vec![0.0; m * n];
         for c in 0..m {
@@ -108,8 +108,8 @@ pub fn lqr_gains<M: Model>(
             }
         }
         a1 = a0;
-        if j % steps_per_piece == 0 {
-            gains[j / steps_per_piece] = gain(&p);
+        if j % steps_per_interval == 0 {
+            gains[j / steps_per_interval] = gain(&p);
         }
     }
     gains

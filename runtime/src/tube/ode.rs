@@ -16,7 +16,7 @@
 //! M = D⁻¹AD + D⁻¹G K̃,  B̃ = D⁻¹B,  Ω̃ = D⁻¹ΩD⁻¹.
 //! ```
 //! The state is `x = (q, Q̃)` (Q̃ packed, [`super::packed`]) and the
-//! parameters of a piece are `p = (v_ref, K̃ (row-major), λ, κ)`.
+//! parameters of an interval are `p = (v_ref, K̃ (row-major), λ, κ)`.
 //!
 //! Derivatives are exact. The first derivatives of `A(q)`, `B(q)` are the
 //! generated Hessians of f. The Hessian of a weighted rate `ψ = k̄ᵀF` needs
@@ -26,10 +26,10 @@
 //! gives exactly, one evaluation per nonlinear row.
 
 use super::packed::{packed_len, packed_pairs, unpack};
-use crate::rk4::PieceOde;
+use crate::rk4::IntervalOde;
 use crate::{Dual, Model};
 
-/// Layout of the tube state and piece parameters for a model.
+/// Layout of the tube state and interval parameters for a model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TubeLayout {
     /// State dimension n of the model.
@@ -82,7 +82,7 @@ pub struct TubeOde<'m, M: Model> {
     layout: TubeLayout,
     qw: Vec<f64>,
     d: Vec<f64>,
-    /// Ω̃ of each integrator step of the current piece (one for all if one).
+    /// Ω̃ of each integrator step of the current interval (one for all if one).
     omegas: Vec<Vec<f64>>,
     /// Ω̃ of the current integrator step.
     omega: Vec<f64>,
@@ -142,8 +142,8 @@ impl<'m, M: Model> TubeOde<'m, M> {
         self.set_omega_steps(std::slice::from_ref(&omega.to_vec()));
     }
 
-    /// Sets one Ω (NS × NS, unscaled) per integrator step of the pieces to
-    /// come ([`PieceOde::begin_step`] selects it).
+    /// Sets one Ω (NS × NS, unscaled) per integrator step of the intervals to
+    /// come ([`IntervalOde::begin_step`] selects it).
     pub fn set_omega_steps(&mut self, omegas: &[Vec<f64>]) {
         let n = self.layout.ns;
         self.omegas = omegas
@@ -262,7 +262,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
     }
 }
 
-impl<M: Model> PieceOde for TubeOde<'_, M> {
+impl<M: Model> IntervalOde for TubeOde<'_, M> {
     fn nx(&self) -> usize {
         self.layout.nx()
     }
@@ -302,7 +302,7 @@ impl<M: Model> PieceOde for TubeOde<'_, M> {
 
     /// `∂F/∂x · S + ∂F/∂p · E` for `nc` columns: `s` (nx × nc, row-major)
     /// holds the state directions and column `nx + r` also moves `p_r` (the
-    /// sensitivity convention of a piece, columns `(x₀, p, T)`); `out` is
+    /// sensitivity convention of an interval, columns `(x₀, p, T)`); `out` is
     /// nx × nc.
     fn tangents(&mut self, x: &[f64], p: &[f64], s: &[f64], nc: usize, out: &mut [f64]) {
         self.prepare_hessians(x, p);

@@ -1,6 +1,6 @@
 //! A tube integrated along a given feedback law, with Ω from a bounder.
 //!
-//! Given pieces of `(v_ref, K)` held constant for `T/N` each, the tube ODE
+//! Given `(v_ref, K)` constant on each interval of length `T/N`, the tube ODE
 //! ([`super::ode`]) is integrated step by step from `E(s₀, Q₀)`. Each step
 //! needs the bound Ω over every tube the step passes through, which the
 //! step itself produces, so it is taken as a predictor–corrector: bound the
@@ -10,7 +10,7 @@
 //! the corrected end leaves the inflated end it was bounded on, it is
 //! bounded in turn and the step corrected again. The end's bounds are the
 //! next step's start bounds when they cover its inflated start ([`CARRY`]).
-//! λ and κ are given per piece (a solution of (14)) or follow the weighted
+//! λ and κ are given per interval (a solution of (14)) or follow the weighted
 //! trace rule, which minimises the weighted trace of Q̇ at each instant:
 //! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
 //! diagonal weight W.
@@ -26,9 +26,9 @@ use crate::Model;
 use crate::ocp::Bound;
 use crate::rk4::{Rk4, Rk4Work};
 
-/// One piece of a feedback law `µ(t, s) = v_ref + K (s − q(t))`.
+/// A feedback law `µ(t, s) = v_ref + K (s − q(t))` on one interval.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FeedbackPiece {
+pub struct IntervalFeedback {
     /// The reference control (NQ).
     pub v_ref: Vec<f64>,
     /// The gain K (NQ × NS, row-major, unscaled).
@@ -82,10 +82,10 @@ pub struct Propagation {
     pub bounder: Bounder,
     /// `Q_w` (NW × NW).
     pub disturbance: Vec<f64>,
-    /// Time of each piece (s).
-    pub piece_time: f64,
-    /// Samples per piece (the OCP's RK4 steps).
-    pub steps_per_piece: usize,
+    /// Time of each interval (s).
+    pub interval_time: f64,
+    /// Samples per interval (the OCP's RK4 steps).
+    pub steps_per_interval: usize,
     /// RK4 steps per sample interval: the closed loop of a strong
     /// feedback can be too fast for one.
     pub substeps: usize,
@@ -98,7 +98,7 @@ pub struct Propagation {
     pub lambda: Bound,
     /// Bounds of κ.
     pub kappa: Bound,
-    /// λ and κ per piece; `None`: the trace rule.
+    /// λ and κ per interval; `None`: the trace rule.
     pub rates: Option<Vec<(f64, f64)>>,
 }
 
@@ -109,13 +109,13 @@ pub fn propagate<M: Model>(
     settings: &Propagation,
     s0: &[f64],
     q0: &[f64],
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
 ) -> Result<Tube, PropagationError> {
     let l = TubeLayout::of::<M>();
     let n = l.ns;
     let ones = vec![1.0; n];
     let mut ode = TubeOde::new(model, &settings.disturbance, &ones);
-    let dt = settings.piece_time / settings.steps_per_piece as f64;
+    let dt = settings.interval_time / settings.steps_per_interval as f64;
     let rk4 = Rk4 {
         steps: settings.substeps,
         h: dt / settings.substeps as f64,
@@ -144,12 +144,12 @@ pub fn propagate<M: Model>(
     // Each bound's search starts where the last one found its maxima.
     let mut memory = Maximisers::default();
     let end_inflation = (1.0 + settings.inflation) * (1.0 + CARRY) - 1.0;
-    for (k, piece) in law.iter().enumerate() {
-        p[..l.nv].copy_from_slice(&piece.v_ref);
-        p[l.gain(0, 0)..l.lambda()].copy_from_slice(&piece.gain);
-        for j in 0..settings.steps_per_piece {
+    for (k, interval) in law.iter().enumerate() {
+        p[..l.nv].copy_from_slice(&interval.v_ref);
+        p[l.gain(0, 0)..l.lambda()].copy_from_slice(&interval.gain);
+        for j in 0..settings.steps_per_interval {
             unpack(n, &x[n..], &mut full);
-            let t = ((k * settings.steps_per_piece + j) as f64) * dt;
+            let t = ((k * settings.steps_per_interval + j) as f64) * dt;
             let start = match carried.take() {
                 Some(bounds) if !lost(&x[..n], &full) => bounds,
                 _ => inflated_bounds(
@@ -206,7 +206,7 @@ pub fn propagate<M: Model>(
             x.copy_from_slice(&next);
             unpack(n, &x[n..], &mut full);
             tube.t
-                .push(((k * settings.steps_per_piece + j + 1) as f64) * dt);
+                .push(((k * settings.steps_per_interval + j + 1) as f64) * dt);
             tube.q.push(x[..n].to_vec());
             tube.shape.push(full.clone());
             tube.omega_n.push(omega);
@@ -234,7 +234,7 @@ const CARRY: f64 = 0.02;
 /// changing tube; a fast one (a strong feedback) may need more.
 const CORRECTIONS: usize = 3;
 
-/// One RK4 step of piece `k` from `x` with Ω from the row bounds `rows` and
+/// One RK4 step of interval `k` from `x` with Ω from the row bounds `rows` and
 /// λ, κ as the settings give them (written into `p`); returns (λ, κ).
 #[allow(clippy::too_many_arguments)]
 fn step<M: Model>(

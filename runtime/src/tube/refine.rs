@@ -12,7 +12,7 @@
 //! away from the one its Ω was computed on, so a few SQP iterations per
 //! outer iteration keep every law close to a valid Ω.
 
-use super::propagate::{FeedbackPiece, Tube};
+use super::propagate::{IntervalFeedback, Tube};
 use super::transcription::{RobustSpec, TubeShooting};
 use super::verify::{Verdict, verify};
 use super::zero_order::{ZeroOrder, ZeroOrderSettings};
@@ -56,8 +56,8 @@ pub struct Refined {
     /// Its final time (s).
     pub time: f64,
     /// Its law.
-    pub law: Vec<FeedbackPiece>,
-    /// Its λ and κ per piece.
+    pub law: Vec<IntervalFeedback>,
+    /// Its λ and κ per interval.
     pub rates: Vec<(f64, f64)>,
     /// The law's own tube (`None`: it has none).
     pub tube: Option<Tube>,

@@ -8,7 +8,7 @@
 //! from its centre. On the problem it was solved for, the scheme ends after
 //! one iteration.
 
-use super::propagate::FeedbackPiece;
+use super::propagate::IntervalFeedback;
 use crate::ocp::check;
 use crate::ocp::{Guess, OcpSpec, SpecError};
 
@@ -17,23 +17,23 @@ use crate::ocp::{Guess, OcpSpec, SpecError};
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobustGuess {
     centre: Guess,
-    law: Vec<FeedbackPiece>,
+    law: Vec<IntervalFeedback>,
 }
 
 impl RobustGuess {
     /// A start for `spec` with `ns` states and `nq` controls: the tube's
     /// centre at the N + 1 nodes (`nodes[k].q`, as in `robust.json`), the
-    /// law of the N pieces (`intervals[k].v_ref`, `intervals[k].K`, NQ × NS
+    /// law of the N intervals (`intervals[k].v_ref`, `intervals[k].K`, NQ × NS
     /// row-major) and T. Checks every length and value; an error names the
     /// field as `robust.json` does.
     pub fn new(
         spec: &OcpSpec,
         (ns, nq): (usize, usize),
         centres: Vec<Vec<f64>>,
-        law: Vec<FeedbackPiece>,
+        law: Vec<IntervalFeedback>,
         time: f64,
     ) -> Result<RobustGuess, SpecError> {
-        let v = law.iter().map(|piece| piece.v_ref.clone()).collect();
+        let v = law.iter().map(|interval| interval.v_ref.clone()).collect();
         let centre = Guess::unchecked(centres, v, time);
         let guess = RobustGuess { centre, law };
         guess.fits(spec, (ns, nq))?;
@@ -45,21 +45,33 @@ impl RobustGuess {
     pub fn fits(&self, spec: &OcpSpec, (ns, nq): (usize, usize)) -> Result<(), SpecError> {
         let mut found: Vec<SpecError> = Vec::new();
         let centres = self.centre.s();
-        if check::length(&mut found, "nodes", centres.len(), spec.pieces + 1, "nodes") {
+        if check::length(
+            &mut found,
+            "nodes",
+            centres.len(),
+            spec.intervals + 1,
+            "nodes",
+        ) {
             for (k, q) in centres.iter().enumerate() {
                 let what = "entries (one per state component)";
                 check::row(&mut found, &format!("nodes[{k}].q"), q, ns, what);
             }
         }
         let law = &self.law;
-        if check::length(&mut found, "intervals", law.len(), spec.pieces, "intervals") {
-            for (k, piece) in law.iter().enumerate() {
+        if check::length(
+            &mut found,
+            "intervals",
+            law.len(),
+            spec.intervals,
+            "intervals",
+        ) {
+            for (k, interval) in law.iter().enumerate() {
                 let field = format!("intervals[{k}]");
                 let what = "entries (one per control)";
                 check::row(
                     &mut found,
                     &format!("{field}.v_ref"),
-                    &piece.v_ref,
+                    &interval.v_ref,
                     nq,
                     what,
                 );
@@ -67,7 +79,7 @@ impl RobustGuess {
                 check::row(
                     &mut found,
                     &format!("{field}.K"),
-                    &piece.gain,
+                    &interval.gain,
                     nq * ns,
                     what,
                 );
@@ -83,8 +95,8 @@ impl RobustGuess {
         &self.centre
     }
 
-    /// The law on each piece.
-    pub fn law(&self) -> &[FeedbackPiece] {
+    /// The law on each interval.
+    pub fn law(&self) -> &[IntervalFeedback] {
         &self.law
     }
 }

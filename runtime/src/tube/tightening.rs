@@ -1,7 +1,8 @@
 //! The robust OCP's path constraints at a tube point, tightened by the tube.
 //!
-//! At a tube point `x = (q, Q̃)` under piece parameters `p = (v_ref, K̃, λ, κ)`
-//! (layout of [`super::ode`], `Q = D Q̃ D`, `K̃ = K D`), every state in
+//! At a tube point `x = (q, Q̃)` under an interval's parameters
+//! `p = (v_ref, K̃, λ, κ)` (layout of [`super::ode`], `Q = D Q̃ D`,
+//! `K̃ = K D`), every state in
 //! `E(q, Q)` and every input of the feedback law satisfy
 //! - the input bounds (11): `lo ≤ v_ref,i ± σᵢ ≤ hi`, `σᵢ = √(K̃ᵢ Q̃ K̃ᵢᵀ)`
 //!   (the support of `E(0, KQKᵀ)` along `eᵢ`);

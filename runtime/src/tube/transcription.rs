@@ -1,7 +1,7 @@
 //! Multiple shooting of the robust time-optimal OCP (14) as an [`Nlp`].
 //!
 //! Variables `(X₀, P₀, X₁, P₁, …, X_{N−1}, P_{N−1}, X_N, T, U)`: the tube
-//! states `X_k = (q_k, Q̃_k)` at the nodes, the piece parameters
+//! states `X_k = (q_k, Q̃_k)` at the nodes, the interval parameters
 //! `P_k = (v_ref, K̃, λ, κ)` (layout of [`super::ode`]), the final time and
 //! the upper-triangular U (packed) of the terminal condition
 //! `Q(T) ⪯ Q_T`, written without a PSD cone as
@@ -9,15 +9,15 @@
 //!
 //! Equalities: the continuity defects `Φ(X_k, P_k, T) − X_{k+1}` (RK4 on
 //! the tube ODE) and the terminal condition. Inequalities
-//! ([`super::tightening`]): in piece k every tightened row at the node
+//! ([`super::tightening`]): in interval k every tightened row at the node
 //! (step 0) and after each inner step, and the input rows (which depend on
-//! P_k) also at the piece's end; the state rows at X_N. `X₀ = (s₀, ε D⁻²)`
+//! P_k) also at the interval's end; the state rows at X_N. `X₀ = (s₀, ε D⁻²)`
 //! and `q_N = s_T` are fixed by their bounds.
 //!
 //! Ω_n (per integrator step), Ω_c and the rows' rises between samples
 //! (per sample) are data: set them with [`TubeShooting::set_omega`] from a
 //! tube ([`super::propagate`]) and its law.
-//! Element k of the Lagrangian is `(X_k, P_k, T)` with piece k's defect and
+//! Element k of the Lagrangian is `(X_k, P_k, T)` with interval k's defect and
 //! rows; a last element `(X_N, U)` holds the terminal rows.
 //!
 //! (About 670 lines in one file: most of it is the one [`Nlp`]
@@ -27,7 +27,7 @@
 use super::between::rise;
 use super::ode::{TubeLayout, TubeOde};
 use super::packed::{pack, packed_index, packed_len, packed_pairs};
-use super::propagate::{FeedbackPiece, Tube};
+use super::propagate::{IntervalFeedback, Tube};
 use super::tightening::{RowMargins, Tightening};
 use crate::Model;
 use crate::nlp::{Element, Nlp};
@@ -37,7 +37,7 @@ use crate::rk4::{Rk4, Rk4Work, Trace};
 /// The robust OCP (14) beyond the nominal problem's data.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobustSpec {
-    /// Boundary states, bounds, pieces, steps and the time bounds.
+    /// Boundary states, bounds, intervals, steps and the time bounds.
     pub nominal: OcpSpec,
     /// `Q_w` (NW × NW).
     pub disturbance: Vec<f64>,
@@ -67,7 +67,7 @@ pub struct TubeShooting<'m, M: Model> {
     tight: Tightening<'m, M>,
     rk4: Rk4,
     work: Rk4Work,
-    /// Ω_n per piece and step; the rows' margins per piece and sample
+    /// Ω_n per interval and step; the rows' margins per interval and sample
     /// (0..=steps), and at the final node.
     omega_n: Vec<Vec<Vec<f64>>>,
     margins: Vec<Vec<RowMargins>>,
@@ -87,13 +87,13 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         let sp = &spec.nominal;
         let state = sp.state_bounds();
         let tight = Tightening::new(model, &d, &sp.v, &state, piece_scale);
-        let steps = sp.steps_per_piece;
+        let steps = sp.steps_per_interval;
         let rk4 = Rk4 {
             steps,
-            h: 1.0 / (sp.pieces * steps) as f64,
+            h: 1.0 / (sp.intervals * steps) as f64,
         };
-        let zero_n = vec![vec![vec![0.0; n * n]; steps]; sp.pieces];
-        let zero_margins = vec![vec![RowMargins::zero::<M>(); steps + 1]; sp.pieces];
+        let zero_n = vec![vec![vec![0.0; n * n]; steps]; sp.intervals];
+        let zero_margins = vec![vec![RowMargins::zero::<M>(); steps + 1]; sp.intervals];
         TubeShooting {
             model,
             ode: TubeOde::new(model, &spec.disturbance, &d),
@@ -103,7 +103,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
             omega_n: zero_n,
             margins: zero_margins,
             final_margins: RowMargins::zero::<M>(),
-            traces: vec![Trace::default(); sp.pieces],
+            traces: vec![Trace::default(); sp.intervals],
             traced_x: Vec::new(),
             guess: None,
             layout,
@@ -128,11 +128,11 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     fn np(&self) -> usize {
         self.layout.np()
     }
-    fn pieces(&self) -> usize {
-        self.spec.nominal.pieces
+    fn intervals(&self) -> usize {
+        self.spec.nominal.intervals
     }
     fn steps(&self) -> usize {
-        self.spec.nominal.steps_per_piece
+        self.spec.nominal.steps_per_interval
     }
     /// First index of X_k.
     pub fn x(&self, k: usize) -> usize {
@@ -144,7 +144,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     }
     /// Index of T.
     pub fn t(&self) -> usize {
-        self.x(self.pieces()) + self.nx()
+        self.x(self.intervals()) + self.nx()
     }
     /// First index of U.
     fn u(&self) -> usize {
@@ -154,18 +154,22 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     fn row_counts(&self) -> (usize, usize) {
         (self.tight.rows().len(), self.tight.input_rows().len())
     }
-    /// Inequality rows of piece k (the same for every piece).
-    fn piece_rows(&self) -> usize {
+    /// Inequality rows of interval k (the same for every interval).
+    fn interval_rows(&self) -> usize {
         let (r, r_in) = self.row_counts();
         self.steps() * r + r_in
     }
 
     /// Sets Ω and the rows' rises from `tube`, the tube of `law` (sampled
-    /// after every integrator step of every piece, as
+    /// after every integrator step of every interval, as
     /// [`super::propagate::propagate`] returns it).
-    pub fn set_omega(&mut self, tube: &Tube, law: &[FeedbackPiece]) {
+    pub fn set_omega(&mut self, tube: &Tube, law: &[IntervalFeedback]) {
         let (n, steps) = (self.layout.ns, self.steps());
-        assert_eq!(tube.omega_n.len(), self.pieces() * steps, "one Ω per step");
+        assert_eq!(
+            tube.omega_n.len(),
+            self.intervals() * steps,
+            "one Ω per step"
+        );
         // Every row is imposed at every step, so every row takes its rise.
         let rise = rise(self.model, tube, law);
         let margins = |sample: usize| RowMargins {
@@ -174,7 +178,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
                 .collect(),
             states: rise.states[sample].clone(),
         };
-        for k in 0..self.pieces() {
+        for k in 0..self.intervals() {
             for j in 0..steps {
                 self.omega_n[k][j].copy_from_slice(&tube.omega_n[k * steps + j][..n * n]);
             }
@@ -182,16 +186,16 @@ impl<'m, M: Model> TubeShooting<'m, M> {
                 self.margins[k][j] = margins(k * steps + j);
             }
         }
-        self.final_margins = margins(self.pieces() * steps);
+        self.final_margins = margins(self.intervals() * steps);
     }
 
     /// Starts the solver from `tube` under `law` with final time `time`.
-    pub fn warm_start(&mut self, tube: &Tube, law: &[FeedbackPiece], time: f64) {
+    pub fn warm_start(&mut self, tube: &Tube, law: &[IntervalFeedback], time: f64) {
         let l = self.layout;
         let (n, steps) = (l.ns, self.steps());
         let mut x = vec![0.0; self.n_vars()];
         let mut scaled = vec![0.0; n * n];
-        for k in 0..=self.pieces() {
+        for k in 0..=self.intervals() {
             let sample = k * steps;
             let at = self.x(k);
             x[at..at + n].copy_from_slice(&tube.q[sample]);
@@ -201,7 +205,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
                 }
             }
             pack(n, &scaled, &mut x[at + n..at + l.nx()]);
-            if k < self.pieces() {
+            if k < self.intervals() {
                 let p = self.p(k);
                 x[p..p + l.nv].copy_from_slice(&law[k].v_ref);
                 for c in 0..l.nv {
@@ -219,7 +223,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         x[self.t()] = time;
         // U: the Cholesky factor of D⁻¹Q_T D⁻¹ − Q̃_N where it exists, else
         // the square roots of its diagonal (floored).
-        let gap = self.terminal_gap(&x[self.x(self.pieces()) + n..]);
+        let gap = self.terminal_gap(&x[self.x(self.intervals()) + n..]);
         let u = cholesky_upper(&gap, n).unwrap_or_else(|| {
             let mut u = vec![0.0; n * n];
             for i in 0..n {
@@ -239,21 +243,21 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     }
 
     /// The feedback law at `x` (gains unscaled, `K = K̃ D⁻¹`) and its λ, κ
-    /// per piece.
-    pub fn law(&self, x: &[f64]) -> (Vec<FeedbackPiece>, Vec<(f64, f64)>) {
+    /// per interval.
+    pub fn law(&self, x: &[f64]) -> (Vec<IntervalFeedback>, Vec<(f64, f64)>) {
         let l = self.layout;
         let n = l.ns;
-        (0..self.pieces())
+        (0..self.intervals())
             .map(|k| {
                 let p = &x[self.p(k)..self.p(k) + l.np()];
                 let gain = (0..l.nv * n)
                     .map(|e| p[l.gain(e / n, e % n)] / self.d[e % n])
                     .collect();
-                let piece = FeedbackPiece {
+                let interval = IntervalFeedback {
                     v_ref: p[..l.nv].to_vec(),
                     gain,
                 };
-                (piece, (p[l.lambda()], p[l.kappa()]))
+                (interval, (p[l.lambda()], p[l.kappa()]))
             })
             .unzip()
     }
@@ -271,9 +275,9 @@ impl<'m, M: Model> TubeShooting<'m, M> {
         g
     }
 
-    /// Row offset (among the inequalities) of sample j of piece k.
+    /// Row offset (among the inequalities) of sample j of interval k.
     fn sample_row(&self, k: usize, j: usize) -> usize {
-        k * self.piece_rows() + j * self.row_counts().0
+        k * self.interval_rows() + j * self.row_counts().0
     }
 }
 
@@ -283,11 +287,11 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
     }
 
     fn n_eq(&self) -> usize {
-        self.pieces() * self.nx() + packed_len(self.layout.ns)
+        self.intervals() * self.nx() + packed_len(self.layout.ns)
     }
 
     fn n_ineq(&self) -> usize {
-        self.pieces() * self.piece_rows() + self.tight.state_rows().len()
+        self.intervals() * self.interval_rows() + self.tight.state_rows().len()
     }
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
@@ -297,13 +301,13 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         lb.fill(f64::NEG_INFINITY);
         ub.fill(f64::INFINITY);
         let state = sp.state_bounds();
-        for k in 0..=self.pieces() {
+        for k in 0..=self.intervals() {
             let x = self.x(k);
             for i in 0..n {
                 (lb[x + i], ub[x + i]) = state[i];
                 lb[x + n + packed_index(n, i, i)] = 0.0;
             }
-            if k < self.pieces() {
+            if k < self.intervals() {
                 let p = self.p(k);
                 for c in 0..l.nv {
                     (lb[p + c], ub[p + c]) = sp.v[c];
@@ -316,7 +320,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
                 (lb[p + l.kappa()], ub[p + l.kappa()]) = self.spec.kappa;
             }
         }
-        for (k, fixed) in [(0, &sp.initial), (self.pieces(), &sp.target)] {
+        for (k, fixed) in [(0, &sp.initial), (self.intervals(), &sp.target)] {
             for (i, value) in fixed.iter().enumerate() {
                 if let Some(v) = *value {
                     (lb[self.x(k) + i], ub[self.x(k) + i]) = (v, v);
@@ -357,36 +361,36 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         let n = self.layout.ns;
         let t = self.t();
         let mut e = Vec::new();
-        let piece_cols = |k: usize| self.x(k)..self.x(k) + nx + np;
-        for k in 0..self.pieces() {
+        let interval_cols = |k: usize| self.x(k)..self.x(k) + nx + np;
+        for k in 0..self.intervals() {
             for i in 0..nx {
                 let row = k * nx + i;
-                e.extend(piece_cols(k).map(|c| (row, c)));
+                e.extend(interval_cols(k).map(|c| (row, c)));
                 e.push((row, t));
                 e.push((row, self.x(k + 1) + i));
             }
         }
-        let first = self.pieces() * nx;
-        let xn = self.x(self.pieces());
+        let first = self.intervals() * nx;
+        let xn = self.x(self.intervals());
         for (idx, _) in packed_pairs(n).enumerate() {
             e.push((first + idx, xn + n + idx));
             e.extend((0..packed_len(n)).map(|c| (first + idx, self.u() + c)));
         }
         let n_eq = self.n_eq();
         let (r, r_in) = self.row_counts();
-        for k in 0..self.pieces() {
+        for k in 0..self.intervals() {
             for j in 0..=self.steps() {
                 let rows = if j == self.steps() { r_in } else { r };
                 for q in 0..rows {
                     let row = n_eq + self.sample_row(k, j) + q;
-                    e.extend(piece_cols(k).map(|c| (row, c)));
+                    e.extend(interval_cols(k).map(|c| (row, c)));
                     if j > 0 {
                         e.push((row, t));
                     }
                 }
             }
         }
-        let first = n_eq + self.pieces() * self.piece_rows();
+        let first = n_eq + self.intervals() * self.interval_rows();
         for q in 0..self.tight.state_rows().len() {
             e.extend((xn..xn + nx).map(|c| (first + q, c)));
         }
@@ -407,12 +411,12 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         let mut grads = vec![0.0; r * nt];
         // Entry cursors in `jacobian_structure` order.
         let defect_entries = nx * (nt + 2);
-        let lmi_first = self.pieces() * defect_entries;
+        let lmi_first = self.intervals() * defect_entries;
         let ineq_first = lmi_first + packed_len(n) * (1 + packed_len(n));
-        let piece_entries = r * nt + (steps - 1) * r * nc + r_in * nc;
+        let interval_entries = r * nt + (steps - 1) * r * nc + r_in * nc;
         let want = jacobian.is_some();
         self.work.record = want;
-        for k in 0..self.pieces() {
+        for k in 0..self.intervals() {
             let (xk, pk) = (&x[self.x(k)..self.x(k) + nx], &x[self.p(k)..self.p(k) + np]);
             // Node rows (step 0), straight from (X_k, P_k).
             self.tight.set_margins(&self.margins[k][0]);
@@ -424,7 +428,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
                 &mut values[row0..row0 + r],
                 want.then_some(&mut grads[..]),
             );
-            let mut entry = ineq_first + k * piece_entries;
+            let mut entry = ineq_first + k * interval_entries;
             if let Some(jac) = jacobian.as_deref_mut() {
                 jac[entry..entry + r * nt].copy_from_slice(&grads[..r * nt]);
                 entry += r * nt;
@@ -486,10 +490,10 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
             }
         }
         // Terminal: D⁻¹Q_T D⁻¹ − Q̃_N − UᵀU = 0.
-        let xn = self.x(self.pieces());
+        let xn = self.x(self.intervals());
         let gap = self.terminal_gap(&x[xn + n..xn + nx]);
         let u = unpack_upper(n, &x[self.u()..]);
-        let lmi_row = self.pieces() * nx;
+        let lmi_row = self.intervals() * nx;
         for (idx, (a, b)) in packed_pairs(n).enumerate() {
             let utu: f64 = (0..=a.min(b)).map(|c| u[c * n + a] * u[c * n + b]).sum();
             values[lmi_row + idx] = gap[a * n + b] - utu;
@@ -512,7 +516,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         // State rows at X_N.
         let srows = self.tight.state_rows();
         let ns_rows = srows.len();
-        let first = n_eq + self.pieces() * self.piece_rows();
+        let first = n_eq + self.intervals() * self.interval_rows();
         let zero_p = vec![0.0; np];
         self.tight.set_margins(&self.final_margins);
         self.tight.evaluate(
@@ -523,7 +527,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
             want.then_some(&mut grads[..ns_rows * nt]),
         );
         if let Some(jac) = jacobian {
-            let mut e = ineq_first + self.pieces() * piece_entries;
+            let mut e = ineq_first + self.intervals() * interval_entries;
             for q in 0..ns_rows {
                 jac[e..e + nx].copy_from_slice(&grads[q * nt..q * nt + nx]);
                 e += nx;
@@ -555,7 +559,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         let mut h = vec![0.0; nt * nt];
         let mut grads = vec![0.0; r * nt];
         let mut vals = vec![0.0; r];
-        for k in 0..self.pieces() {
+        for k in 0..self.intervals() {
             let block = &mut blocks[k];
             block.clear();
             block.resize(nc * nc, 0.0);
@@ -602,11 +606,11 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
         }
         // Terminal element (X_N, U): the state rows at X_N and −Σ μ (UᵀU).
         let nu = packed_len(n);
-        let block = &mut blocks[self.pieces()];
+        let block = &mut blocks[self.intervals()];
         block.clear();
         block.resize((nx + nu) * (nx + nu), 0.0);
-        let xn = self.x(self.pieces());
-        let first = n_eq + self.pieces() * self.piece_rows();
+        let xn = self.x(self.intervals());
+        let first = n_eq + self.intervals() * self.interval_rows();
         let srows = self.tight.state_rows();
         let zero_p = vec![0.0; np];
         self.tight.weighted_hessian(
@@ -622,7 +626,7 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
                 block[a * w + b] += h[a * nt + b];
             }
         }
-        let mu = &z[self.pieces() * nx..self.pieces() * nx + nu];
+        let mu = &z[self.intervals() * nx..self.intervals() * nx + nu];
         for (i, (c, dd)) in packed_pairs(n).enumerate() {
             for (j, (e, f)) in packed_pairs(n).enumerate() {
                 if c == e {
@@ -641,24 +645,24 @@ impl<M: Model> Nlp for TubeShooting<'_, M> {
     fn elements(&self) -> Vec<Element> {
         let (nx, np) = (self.nx(), self.np());
         let n_eq = self.n_eq();
-        let mut elements: Vec<Element> = (0..self.pieces())
+        let mut elements: Vec<Element> = (0..self.intervals())
             .map(|k| {
                 let mut vars: Vec<usize> = (self.x(k)..self.x(k) + nx + np).collect();
                 vars.push(self.t());
-                let first = n_eq + k * self.piece_rows();
+                let first = n_eq + k * self.interval_rows();
                 Element {
                     vars,
                     constraints: (k * nx..(k + 1) * nx)
-                        .chain(first..first + self.piece_rows())
+                        .chain(first..first + self.interval_rows())
                         .collect(),
                     objective: false,
                 }
             })
             .collect();
-        let xn = self.x(self.pieces());
+        let xn = self.x(self.intervals());
         let nu = packed_len(self.layout.ns);
-        let lmi = self.pieces() * nx;
-        let first = n_eq + self.pieces() * self.piece_rows();
+        let lmi = self.intervals() * nx;
+        let first = n_eq + self.intervals() * self.interval_rows();
         elements.push(Element {
             vars: (xn..xn + nx).chain(self.u()..self.u() + nu).collect(),
             constraints: (lmi..lmi + nu)

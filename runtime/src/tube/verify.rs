@@ -2,7 +2,7 @@
 //!
 //! The robust OCP (14) integrates the tube with one RK4 step per sample and
 //! with Ω fixed from an earlier tube, so its answer — a law
-//! `µ = v_ref + K(s − q)` with λ, κ per piece and a final time — is checked
+//! `µ = v_ref + K(s − q)` with λ, κ per interval and a final time — is checked
 //! apart from it: the tube of that law is integrated again with the
 //! scenario's RK4 substeps and with Ω bounded on that tube itself
 //! ([`super::propagate`]'s predictor–corrector), and the law passes when
@@ -13,7 +13,7 @@
 //! - `containment ≤ 1`: every step's tube lies inside the one its Ω was
 //!   computed on.
 
-use super::propagate::{FeedbackPiece, Tube};
+use super::propagate::{IntervalFeedback, Tube};
 use super::zero_order::{ZeroOrderSettings, check, terminal_ratio, tube_backoffs, tube_of};
 use crate::Model;
 use crate::ocp::{Backoffs, OcpSpec};
@@ -55,7 +55,7 @@ pub struct Checked {
     pub verdict: Verdict,
 }
 
-/// The tube of `law` (λ, κ per piece: `rates`, or by the trace rule) from
+/// The tube of `law` (λ, κ per interval: `rates`, or by the trace rule) from
 /// `E(s0, Q(0))` over `time`, and its verdict; or why there is no tube (it
 /// diverges, or the bounder fails on it).
 pub fn verify<M: Model>(
@@ -64,12 +64,12 @@ pub fn verify<M: Model>(
     settings: &ZeroOrderSettings,
     s0: &[f64],
     time: f64,
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
     rates: Option<Vec<(f64, f64)>>,
 ) -> Result<Checked, String> {
     let tube = tube_of(model, spec, settings, s0, time, law, rates)?;
     let backoffs = tube_backoffs(model, spec, &tube, law);
-    let v_ref: Vec<Vec<f64>> = law.iter().map(|piece| piece.v_ref.clone()).collect();
+    let v_ref: Vec<Vec<f64>> = law.iter().map(|interval| interval.v_ref.clone()).collect();
     let verdict = Verdict {
         check: check(model, spec, &tube.q, &v_ref, &backoffs),
         terminal: terminal_ratio(&tube, &settings.terminal),

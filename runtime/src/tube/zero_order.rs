@@ -5,7 +5,7 @@
 //! of that law ([`super::propagate`], λ and κ by the trace rule), and the
 //! backoffs that tube needs at every sample: `√(∇cᵀQ∇c) + Ω_c` for a
 //! piece, `√Qᵢᵢ` for a state bound (each plus its rise between the
-//! samples, [`super::between`]), `max √(KᵢQKᵢᵀ)` over a piece for an
+//! samples, [`super::between`]), `max √(KᵢQKᵢᵀ)` over an interval for an
 //! input bound (the rows of (11)–(13) less the nominal values). It stops
 //! when the last optimum meets the constraints tightened by *its own*
 //! tube's backoffs (the *check*, a fraction of each constraint's range;
@@ -27,7 +27,7 @@
 use super::between::{Rise, rise};
 use super::bounder::Bounder;
 use super::lqr::{LqrWeights, lqr_gains};
-use super::propagate::{FeedbackPiece, Propagation, Tube, containment, propagate};
+use super::propagate::{IntervalFeedback, Propagation, Tube, containment, propagate};
 use super::start::RobustGuess;
 use super::support::support;
 use crate::Model;
@@ -114,7 +114,7 @@ pub struct ZeroOrder {
     /// The last nominal optimum (the tube's centre).
     pub nominal: NominalSolution,
     /// The last law and its tube (empty if none was found).
-    pub law: Vec<FeedbackPiece>,
+    pub law: Vec<IntervalFeedback>,
     /// The tube, sampled after every RK4 step.
     pub tube: Option<Tube>,
 }
@@ -307,12 +307,12 @@ pub(super) fn solve_checked<M: Model>(
 /// The first iteration's backoffs without a start: none on the states and
 /// pieces, the inputs narrowed to `input_fraction · k_L`.
 fn narrowed_inputs<M: Model>(spec: &OcpSpec, settings: &ZeroOrderSettings) -> Backoffs {
-    let samples = spec.pieces * spec.steps_per_piece + 1;
+    let samples = spec.intervals * spec.steps_per_interval + 1;
     let half_width = |&(lo, hi): &(f64, f64)| (1.0 - settings.input_fraction) * 0.5 * (hi - lo);
     Backoffs {
         pieces: vec![vec![0.0; M::CONSTRAINTS.len()]; samples],
         states: vec![vec![0.0; M::NS]; samples],
-        inputs: vec![spec.v.iter().map(half_width).collect(); spec.pieces],
+        inputs: vec![spec.v.iter().map(half_width).collect(); spec.intervals],
     }
 }
 
@@ -336,7 +336,7 @@ fn first_backoffs<M: Model>(
 }
 
 /// The LQR law along a trajectory sampled after every RK4 step
-/// (`samples`, over final time `time`) under the controls `v` (per piece):
+/// (`samples`, over final time `time`) under the controls `v` (per interval):
 /// those controls with the gains.
 pub(crate) fn feedback_law<M: Model>(
     model: &M,
@@ -345,13 +345,13 @@ pub(crate) fn feedback_law<M: Model>(
     v: &[Vec<f64>],
     time: f64,
     weights: &LqrWeights,
-) -> Vec<FeedbackPiece> {
-    let steps = spec.steps_per_piece;
-    let dt = time / (spec.pieces * steps) as f64;
+) -> Vec<IntervalFeedback> {
+    let steps = spec.steps_per_interval;
+    let dt = time / (spec.intervals * steps) as f64;
     let gains = lqr_gains(model, samples, dt, steps, weights);
     v.iter()
         .zip(gains)
-        .map(|(v, gain)| FeedbackPiece {
+        .map(|(v, gain)| IntervalFeedback {
             v_ref: v.clone(),
             gain,
         })
@@ -359,21 +359,21 @@ pub(crate) fn feedback_law<M: Model>(
 }
 
 /// The tube along `law` from `E(s₀, Q(0))` over final time `time`, with
-/// λ, κ per piece (`rates`) or by the trace rule, or why there is none.
+/// λ, κ per interval (`rates`) or by the trace rule, or why there is none.
 pub(super) fn tube_of<M: Model>(
     model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     s0: &[f64],
     time: f64,
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
     rates: Option<Vec<(f64, f64)>>,
 ) -> Result<Tube, String> {
     let propagation = Propagation {
         bounder: settings.bounder,
         disturbance: settings.disturbance.clone(),
-        piece_time: time / spec.pieces as f64,
-        steps_per_piece: spec.steps_per_piece,
+        interval_time: time / spec.intervals as f64,
+        steps_per_interval: spec.steps_per_interval,
         substeps: settings.substeps,
         inflation: settings.inflation,
         trace_weights: settings.trace_weights.clone(),
@@ -390,11 +390,11 @@ pub fn tube_backoffs<M: Model>(
     model: &M,
     spec: &OcpSpec,
     tube: &Tube,
-    law: &[FeedbackPiece],
+    law: &[IntervalFeedback],
 ) -> Backoffs {
     let (ns, nq) = (M::NS, M::NQ);
     let nc = M::CONSTRAINTS.len();
-    let steps = spec.steps_per_piece;
+    let steps = spec.steps_per_interval;
     let w0 = vec![0.0; M::NW];
     let mut cjac = vec![0.0; nc * ns];
     // At nodes only, the steps' interiors are not claimed.
@@ -424,10 +424,10 @@ pub fn tube_backoffs<M: Model>(
     let inputs = law
         .iter()
         .enumerate()
-        .map(|(k, piece)| {
+        .map(|(k, interval)| {
             (0..nq)
                 .map(|i| {
-                    let row = &piece.gain[i * ns..(i + 1) * ns];
+                    let row = &interval.gain[i * ns..(i + 1) * ns];
                     (k * steps..=(k + 1) * steps)
                         .map(|j| support(&tube.shape[j], row))
                         .fold(0.0, f64::max)
@@ -443,7 +443,7 @@ pub fn tube_backoffs<M: Model>(
 }
 
 /// The largest violation of the constraints tightened by `backoffs` at the
-/// samples `centres` (states) under the controls `v_ref` (per piece), as a
+/// samples `centres` (states) under the controls `v_ref` (per interval), as a
 /// fraction of each constraint's range (piece: of its strength; bound: of
 /// its width, or absolute if one-sided). Only the rows the OCP imposes
 /// count (all of them with `steps`).
@@ -459,7 +459,7 @@ pub(super) fn check<M: Model>(
     let mut c = vec![0.0; M::CONSTRAINTS.len()];
     let w0 = vec![0.0; M::NW];
     let bounds = spec.state_bounds();
-    let steps = spec.steps_per_piece;
+    let steps = spec.steps_per_interval;
     let mut worst = f64::NEG_INFINITY;
     let imposed = |j: usize| match spec.path_constraints {
         PathConstraints::Steps => true,
@@ -511,7 +511,7 @@ fn out_of_range(spec: &OcpSpec, b: &Backoffs) -> Option<String> {
         for (i, &(lo, hi)) in spec.v.iter().enumerate() {
             if 2.0 * inputs[i] > hi - lo {
                 return Some(format!(
-                    "the feedback needs more than the input range on piece {k}: √(KᵢQKᵢᵀ) = {:.3} against v{} ∈ [{lo}, {hi}]",
+                    "the feedback needs more than the input range on interval {k}: √(KᵢQKᵢᵀ) = {:.3} against v{} ∈ [{lo}, {hi}]",
                     inputs[i],
                     i + 1
                 ));

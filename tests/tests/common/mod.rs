@@ -128,13 +128,13 @@ pub fn tube_law_campaign<M: vitrum::Model + Sync>(
     model: &M,
     spec: &vitrum::ocp::OcpSpec,
     tube: &vitrum::tube::propagate::Tube,
-    law: &[vitrum::tube::propagate::FeedbackPiece],
+    law: &[vitrum::tube::propagate::IntervalFeedback],
     settings: &vitrum::tube::zero_order::ZeroOrderSettings,
     runs: usize,
     seed: u64,
 ) -> vitrum::closed_loop::Summary {
     use vitrum::closed_loop::{Summary, TubeLaw};
-    let controller = TubeLaw::new(tube, law, spec.steps_per_piece).expect("a valid tube");
+    let controller = TubeLaw::new(tube, law, spec.steps_per_interval).expect("a valid tube");
     let period = tube.t[1] - tube.t[0];
     Summary::of(&campaign_of(
         model,

@@ -65,7 +65,7 @@ pub(super) struct Layout {
     row_class: Vec<usize>,
     /// Per distinct column set of a row, the P entry of each pair of its
     /// columns `(k, l)`, `k ≤ l`, in row-major order. Rows of one shooting
-    /// piece share a column set, so this grows with the pieces, where one
+    /// interval share a column set, so this grows with the intervals, where one
     /// entry per row and pair would grow with rows × entries² (long rows of
     /// the robust OCP, each after every RK4 step).
     pair_slots: Vec<Vec<usize>>,

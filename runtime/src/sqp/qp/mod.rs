@@ -7,9 +7,9 @@
 //! every interior-point iteration. So the QP is solved on the equalities and
 //! the inequalities near active, those whose slack at d = 0 a step like the
 //! last one could close: `bᵢ ≤ 2 Σₖ |aᵢₖ| max(|d̄ₖ|, d_min)`, d̄ the last
-//! step (rows of one shooting piece see only its variables, so a piece that
-//! barely moved keeps only its nearly active rows). The dropped rows are
-//! checked at its solution, and any it violates join the
+//! step (rows of one shooting interval see only its variables, so an
+//! interval that barely moved keeps only its nearly active rows). The
+//! dropped rows are checked at its solution, and any it violates join the
 //! kept ones for another solve. The QP is convex, so a solution of the
 //! reduced QP that satisfies every dropped row solves the full one (its
 //! feasible set is contained in the reduced QP's), with zero multipliers on

@@ -1,19 +1,19 @@
-//! The ODEs one shooting piece integrates: `dx/dt = F(x, p)` with the piece's
-//! parameters p held constant, and the derivatives RK4's sensitivities and
-//! second-order adjoint need.
+//! The ODEs one shooting interval integrates: `dx/dt = F(x, p)` with the
+//! interval's parameters p held constant, and the derivatives RK4's
+//! sensitivities and second-order adjoint need.
 
 use crate::Model;
 
-/// A controlled ODE `dx/dt = F(x, p)` on one shooting piece.
+/// A controlled ODE `dx/dt = F(x, p)` on one shooting interval.
 ///
 /// Columns of a sensitivity matrix are `(x₀, p, T)` (nx + np + 1): column
 /// `nx + r` moves `p_r`, the last one the final time.
-pub trait PieceOde {
+pub trait IntervalOde {
     /// State dimension.
     fn nx(&self) -> usize;
     /// Parameter dimension.
     fn np(&self) -> usize;
-    /// Called before integrator step `step` (0-based) of a piece, for data
+    /// Called before integrator step `step` (0-based) of an interval, for data
     /// that change from step to step.
     fn begin_step(&mut self, step: usize) {
         let _ = step;
@@ -51,7 +51,7 @@ impl<'m, M: Model> NominalOde<'m, M> {
     }
 }
 
-impl<M: Model> PieceOde for NominalOde<'_, M> {
+impl<M: Model> IntervalOde for NominalOde<'_, M> {
     fn nx(&self) -> usize {
         M::NS
     }
