@@ -970,7 +970,7 @@ fn mpc_answers_each_line_and_brings_the_arm_to_its_target() {
 }
 
 /// `vitrum paper` on the case study shortened (a target nearer the start,
-/// 4 RK4 steps per piece, 2 tube substeps) with a few runs: montecarlo.json
+/// 4 RK4 steps per interval, 2 tube substeps) with a few runs: montecarlo.json
 /// has exactly the three controllers with the six keys each, the nominal
 /// MPC breaks the glass where the robust MPC and the tube law do not, and
 /// the figures and the report (its HTML with the figures inlined) are
@@ -988,7 +988,7 @@ fn paper_writes_montecarlo_figures_and_report() {
             "theta = [1.5707963267948966, 0.0, 1.5707963267948966]",
             "theta = [0.5, 0.0, 0.8]",
         ),
-        ("steps_per_piece = 10", "steps_per_piece = 4"),
+        ("steps_per_interval = 10", "steps_per_interval = 4"),
         ("substeps = 10 ", "substeps = 2 "),
     ]
     .iter()

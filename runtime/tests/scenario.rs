@@ -37,6 +37,14 @@ fn one_invalid(text: &str) -> Diagnostic {
     d.remove(0)
 }
 
+/// The parse error of a scenario text, which must not parse.
+fn parse_error(text: &str) -> Diagnostic {
+    match Scenario::from_toml_str(text, FILE) {
+        Err(ScenarioError::Parse(d)) => *d,
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+}
+
 /// The 1-based line of the first occurrence of `needle` in `text`.
 fn line_of(text: &str, needle: &str) -> usize {
     text[..text.find(needle).expect("present")]
@@ -217,18 +225,92 @@ fn time_bounds_must_be_positive() {
 }
 
 #[test]
-fn zero_pieces_or_steps_are_errors() {
-    let d = one_invalid(&edited("pieces = 10", "pieces = 0"));
+fn zero_intervals_or_steps_are_errors() {
+    let d = one_invalid(&edited("intervals = 10", "intervals = 0"));
     assert_eq!(
         (d.field.as_str(), d.message.as_str()),
-        ("transcription.pieces", "needs at least 1 piece, got 0")
+        (
+            "transcription.intervals",
+            "needs at least 1 interval, got 0"
+        )
     );
-    let d = one_invalid(&edited("steps_per_piece = 10", "steps_per_piece = 0"));
-    assert_eq!(d.field, "transcription.steps_per_piece");
+    let d = one_invalid(&edited("steps_per_interval = 10", "steps_per_interval = 0"));
+    assert_eq!(d.field, "transcription.steps_per_interval");
+}
+
+/// The case study with the transcription's keys under their old names.
+fn with_old_keys(intervals: &str, steps: &str) -> String {
+    edited("intervals = 10", &format!("pieces = {intervals}")).replace(
+        "steps_per_interval = 10",
+        &format!("steps_per_piece = {steps}"),
+    )
 }
 
 #[test]
-fn the_mpc_table_defaults_to_a_re_plan_per_piece_and_needs_at_least_one() {
+fn the_old_transcription_keys_mean_the_new_ones() {
+    let resolve = |text: &str| {
+        let scenario = Scenario::from_toml_str(text, FILE).unwrap();
+        scenario.resolve(&mut YoubotGlass::default()).unwrap()
+    };
+    let new = edited("intervals = 10", "intervals = 7")
+        .replace("steps_per_interval = 10", "steps_per_interval = 3");
+    let old = resolve(&with_old_keys("7", "3"));
+    assert_eq!((old.intervals, old.steps_per_interval), (7, 3));
+    assert_eq!(old, resolve(&new));
+}
+
+#[test]
+fn errors_under_the_old_transcription_keys_are_placed_there() {
+    // Invalid values, found when resolving: at the old key's value.
+    let text = with_old_keys("0", "0");
+    let found: Vec<_> = (invalid(&text).iter())
+        .map(|d| (d.field.clone(), d.message.clone(), d.location))
+        .collect();
+    let (intervals, steps) = (
+        line_of(&text, "pieces = 0"),
+        line_of(&text, "steps_per_piece"),
+    );
+    assert_eq!(
+        found,
+        [
+            (
+                "transcription.pieces".to_owned(),
+                "needs at least 1 interval, got 0".to_owned(),
+                Some((intervals, 10))
+            ),
+            (
+                "transcription.steps_per_piece".to_owned(),
+                "needs at least 1 step, got 0".to_owned(),
+                Some((steps, 19))
+            )
+        ]
+    );
+    // A value of the wrong type, found when parsing, on the same line.
+    let d = parse_error(&with_old_keys("\"x\"", "10"));
+    assert_eq!(
+        (d.field.as_str(), d.location),
+        ("transcription.pieces", Some((intervals, 10)))
+    );
+    assert!(d.message.starts_with("invalid type: string \"x\""), "{d}");
+}
+
+#[test]
+fn a_key_under_both_its_names_is_an_error() {
+    let text = edited("intervals = 10", "intervals = 10\npieces = 10");
+    let d = parse_error(&text);
+    let line = line_of(&text, "pieces = 10");
+    assert_eq!(
+        d.to_string(),
+        format!(
+            "{FILE}:{line}:1: error: transcription.pieces: the old name of \
+             `transcription.intervals`, which the file gives too: write one of them\n   |\n\
+             {line} | pieces = 10\n   | ^^^^^^"
+        )
+    );
+}
+
+#[test]
+fn the_mpc_table_defaults_to_a_re_plan_per_interval_and_needs_at_least_one() {
     let parsed = Scenario::from_toml_str(YOUBOT_GLASS_SCENARIO, FILE).unwrap();
     assert_eq!(parsed.mpc.replan_every, 1);
     let text = format!("{YOUBOT_GLASS_SCENARIO}\n[mpc]\nreplan_every = 0\n");
@@ -237,7 +319,7 @@ fn the_mpc_table_defaults_to_a_re_plan_per_piece_and_needs_at_least_one() {
         (d.field.as_str(), d.message.as_str()),
         (
             "mpc.replan_every",
-            "needs at least 1 piece between re-plans, got 0"
+            "needs at least 1 interval between re-plans, got 0"
         )
     );
     assert_eq!(d.location, Some((text.lines().count(), 16)));
@@ -269,21 +351,19 @@ fn the_soft_penalty_defaults_to_soft_rows_and_is_not_negative() {
 
 #[test]
 fn unknown_field_is_a_parse_error_with_line_and_column() {
-    let text = edited("steps_per_piece = 10", "step_per_piece = 10");
-    let Err(ScenarioError::Parse(d)) = Scenario::from_toml_str(&text, FILE) else {
-        panic!("must not parse")
-    };
-    let line = line_of(&text, "step_per_piece");
+    let text = edited("steps_per_interval = 10", "step_per_interval = 10");
+    let d = parse_error(&text);
+    let line = line_of(&text, "step_per_interval");
     assert_eq!(d.location, Some((line, 1)));
-    assert_eq!(d.field, "transcription.step_per_piece");
+    assert_eq!(d.field, "transcription.step_per_interval");
     assert!(
         d.message
-            .starts_with("unknown field `step_per_piece`, expected one of"),
+            .starts_with("unknown field `step_per_interval`, expected one of"),
         "{d}"
     );
     assert!(
         d.to_string().starts_with(&format!(
-            "{FILE}:{line}:1: error: transcription.step_per_piece: unknown field"
+            "{FILE}:{line}:1: error: transcription.step_per_interval: unknown field"
         )),
         "{d}"
     );
@@ -399,10 +479,10 @@ fn boundary_state_violating_the_strain_bound() {
 
 #[test]
 fn every_problem_is_reported_at_once() {
-    let text = edited("pieces = 10", "pieces = 0").replace("[-1.13, 1.57]", "[1.57, -1.13]");
+    let text = edited("intervals = 10", "intervals = 0").replace("[-1.13, 1.57]", "[1.57, -1.13]");
     let d = invalid(&text);
     let fields: Vec<_> = d.iter().map(|d| d.field.as_str()).collect();
-    assert_eq!(fields, ["bounds.theta[1]", "transcription.pieces"]);
+    assert_eq!(fields, ["bounds.theta[1]", "transcription.intervals"]);
     let err = Scenario::from_toml_str(&text, FILE)
         .unwrap()
         .resolve(&mut YoubotGlass::default())

@@ -3,12 +3,16 @@
 
 use super::Origin;
 use super::diagnostic::Diagnostic;
+use super::schema::RENAMED_KEYS;
 use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 
 /// A `toml` error as a diagnostic, with the key path of the place it points at.
 pub(super) fn parse_diagnostic(e: &toml::de::Error, origin: &Origin) -> Diagnostic {
     let table = DeTable::parse(&origin.text).ok();
+    if let Some(d) = (table.as_ref()).and_then(|t| both_names(t.get_ref(), e.message(), origin)) {
+        return d;
+    }
     match e.span() {
         // A missing top-level key is reported at 0..0: no line to show.
         Some(span) if span != (0..0) => {
@@ -20,6 +24,19 @@ pub(super) fn parse_diagnostic(e: &toml::de::Error, origin: &Origin) -> Diagnost
         }
         _ => Diagnostic::new(Some(origin), String::new(), e.message().to_owned(), None),
     }
+}
+
+/// serde's `duplicate field` error of a renamed key ([`RENAMED_KEYS`]) that
+/// `table` writes under both its names, placed at the old name's key.
+fn both_names(table: &DeTable<'_>, message: &str, origin: &Origin) -> Option<Diagnostic> {
+    let (name, old) = RENAMED_KEYS.into_iter().find(|&(name, old)| {
+        message == format!("duplicate field `{}`", leaf(name))
+            && is_written(table, name)
+            && is_written(table, old)
+    })?;
+    let message = format!("the old name of `{name}`, which the file gives too: write one of them");
+    let span = span_of(table, old, true);
+    Some(Diagnostic::new(Some(origin), old.to_owned(), message, span))
 }
 
 fn contains(span: Range<usize>, offset: usize) -> bool {
@@ -67,6 +84,58 @@ fn value_path_at(value: &DeValue<'_>, offset: usize, path: &mut String) -> bool 
         }
         _ => false,
     }
+}
+
+/// The rest of the key path `field` after `key` (empty, `.…` or `[…]…`) if
+/// `field` is `key` or below it.
+pub(super) fn below<'f>(field: &'f str, key: &str) -> Option<&'f str> {
+    let rest = field.strip_prefix(key)?;
+    (rest.is_empty() || rest.starts_with(['.', '['])).then_some(rest)
+}
+
+/// The other name of a renamed key ([`RENAMED_KEYS`]) at the key path
+/// `key`, if it is one.
+pub(super) fn other_name(key: &str) -> Option<&'static str> {
+    RENAMED_KEYS
+        .iter()
+        .find_map(|&(name, old)| {
+            [(name, old), (old, name)]
+                .into_iter()
+                .find(|(k, _)| *k == key)
+        })
+        .map(|(_, other)| other)
+}
+
+/// The key path `field` as `table` spells it: with a renamed key's old name
+/// ([`RENAMED_KEYS`]) where the file writes that one and not the new one.
+pub(super) fn as_written(table: &DeTable<'_>, field: &str) -> String {
+    for (name, old) in RENAMED_KEYS {
+        if let Some(rest) = below(field, name)
+            && is_written(table, old)
+            && !is_written(table, name)
+        {
+            return format!("{old}{rest}");
+        }
+    }
+    field.to_owned()
+}
+
+/// The last key of the dotted key path `key`.
+pub(super) fn leaf(key: &str) -> &str {
+    key.rsplit_once('.').map_or(key, |(_, leaf)| leaf)
+}
+
+/// Whether `table` has a key at the dotted key path `key`.
+fn is_written(table: &DeTable<'_>, key: &str) -> bool {
+    let (parents, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut table = table;
+    for part in parents.split('.').filter(|p| !p.is_empty()) {
+        match table.get(part).and_then(|v| v.get_ref().as_table()) {
+            Some(inner) => table = inner,
+            None => return false,
+        }
+    }
+    table.contains_key(leaf)
 }
 
 /// The span of the value (or, with `key`, the key) at a key path such as

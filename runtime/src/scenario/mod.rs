@@ -32,9 +32,9 @@
 //! time = [0.05, 10.0]                # optional, this default
 //!
 //! [transcription]                    # optional, these defaults
-//! pieces = 10                        # N piecewise-constant control pieces
+//! intervals = 10                     # N control intervals, v constant on each
 //! integrator = "rk4"
-//! steps_per_piece = 10
+//! steps_per_interval = 10
 //! path_constraints = "nodes"         # nodes | steps (also after every RK4 step) | off
 //! initial_time = 1.0                 # guess of T; default 1 s clamped into `time`
 //! starts = [0.8, 1.5, 2.0]           # optional: the guesses of T of a multi-start
@@ -43,7 +43,7 @@
 //! tau = 45e3
 //!
 //! [mpc]                              # optional, this default
-//! replan_every = 1                   # re-plan every this many pieces of the plan
+//! replan_every = 1                   # re-plan every this many intervals of the plan
 //! soft_penalty = 100                 # ρ of the nominal MPC's soft rows; 0: hard rows
 //! ```
 //!
@@ -61,7 +61,10 @@
 //!    |                         ^^^^^^^^^^^^^
 //! ```
 //!
-//! A table or key the format does not know is an error.
+//! A table or key the format does not know is an error. The old names
+//! `pieces` and `steps_per_piece` of `[transcription]` `intervals` and
+//! `steps_per_interval` are still accepted, with the same meaning (a file
+//! that gives a key under both names is an error).
 //!
 //! ```
 //! use vitrum::scenario::Scenario;

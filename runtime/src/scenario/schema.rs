@@ -90,12 +90,16 @@ pub struct Bounds {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Transcription {
-    /// Number N of piecewise-constant control pieces (≥ 1).
-    pub pieces: usize,
-    /// The integrator inside each piece.
+    /// Number N of control intervals, v constant on each (≥ 1); the key
+    /// `pieces`, its old name, is accepted too.
+    #[serde(alias = "pieces")]
+    pub intervals: usize,
+    /// The integrator inside each interval.
     pub integrator: Integrator,
-    /// Integrator steps per piece (≥ 1).
-    pub steps_per_piece: usize,
+    /// Integrator steps per interval (≥ 1); the key `steps_per_piece`, its
+    /// old name, is accepted too.
+    #[serde(alias = "steps_per_piece")]
+    pub steps_per_interval: usize,
     /// Where the path constraints (the pieces `c(s) ≤ 0`, the state bounds)
     /// are imposed.
     pub path_constraints: PathConstraints,
@@ -112,7 +116,7 @@ pub struct Transcription {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MpcTable {
-    /// Re-plan at the start of every this many pieces of the current plan
+    /// Re-plan at the start of every this many intervals of the current plan
     /// (≥ 1): the re-planning period is this many times its T/N.
     pub replan_every: usize,
     /// The penalty ρ of the nominal MPC's soft rows
@@ -122,7 +126,7 @@ pub struct MpcTable {
 }
 
 impl Default for MpcTable {
-    /// Re-plan at every piece, as the paper's MPC, with soft rows.
+    /// Re-plan at every interval, as the paper's MPC, with soft rows.
     fn default() -> Self {
         MpcTable {
             replan_every: 1,
@@ -132,12 +136,13 @@ impl Default for MpcTable {
 }
 
 impl Default for Transcription {
-    /// The paper's: N = 10 pieces of 10 RK4 steps, constraints at the nodes.
+    /// The paper's: N = 10 intervals of 10 RK4 steps, constraints at the
+    /// nodes.
     fn default() -> Self {
         Self {
-            pieces: OcpSpec::DEFAULT_INTERVALS,
+            intervals: OcpSpec::DEFAULT_INTERVALS,
             integrator: Integrator::Rk4,
-            steps_per_piece: OcpSpec::DEFAULT_STEPS_PER_INTERVAL,
+            steps_per_interval: OcpSpec::DEFAULT_STEPS_PER_INTERVAL,
             path_constraints: PathConstraints::Nodes,
             initial_time: None,
             starts: None,
@@ -153,6 +158,17 @@ pub enum Integrator {
     #[default]
     Rk4,
 }
+
+/// The renamed keys, as key paths `(name, old name)` in one table: the old
+/// name is a serde alias of the new one (the `#[serde(alias)]`s above), and
+/// errors are placed at whichever name the file writes.
+pub(super) const RENAMED_KEYS: [(&str, &str); 2] = [
+    ("transcription.intervals", "transcription.pieces"),
+    (
+        "transcription.steps_per_interval",
+        "transcription.steps_per_piece",
+    ),
+];
 
 fn default_time() -> Bound {
     OcpSpec::DEFAULT_TIME

@@ -18,7 +18,8 @@
 //! value in the sweep file.
 
 use super::diagnostic::{Diagnostic, ScenarioError};
-use super::key_path::{parse_diagnostic, span_of};
+use super::key_path::{below, leaf, other_name, parse_diagnostic, span_of};
+use super::schema::RENAMED_KEYS;
 use super::{Origin, Scenario};
 use toml::de::DeTable;
 use toml::{Table, Value};
@@ -46,6 +47,15 @@ impl Sweep {
         leaves(&table, "", &mut keys, &mut |field, message| {
             errors.push(origin.error(field, message));
         });
+        let varied = |key: &str| keys.iter().any(|(field, _)| field == key);
+        for (name, old) in RENAMED_KEYS {
+            if varied(name) && varied(old) {
+                let message = format!(
+                    "the old name of `{name}`, which the sweep varies too: vary one of them"
+                );
+                errors.push(origin.error(old, message));
+            }
+        }
         if keys.is_empty() && errors.is_empty() {
             errors.push(Diagnostic::new(
                 Some(&origin),
@@ -148,9 +158,7 @@ impl Sweep {
         let indices = self.indices(p);
         let place = |d: &Diagnostic| {
             let swept = self.keys.iter().zip(&indices).find_map(|((key, _), i)| {
-                let rest = d.field.strip_prefix(key.as_str())?;
-                (rest.is_empty() || rest.starts_with(['.', '[']))
-                    .then(|| format!("{key}[{i}]{rest}"))
+                below(&d.field, key).map(|rest| format!("{key}[{i}]{rest}"))
             });
             swept.map_or_else(
                 || d.clone(),
@@ -204,8 +212,9 @@ fn leaves(
     }
 }
 
-/// Sets the key path `field` of `table` (its tables made if missing); the
-/// key path of a parent that is not a table if there is one.
+/// Sets the key path `field` of `table` (its tables made if missing, the
+/// other name of a renamed key removed); the key path of a parent that is
+/// not a table if there is one.
 fn set(table: &mut Table, field: &str, value: Value) -> Result<(), String> {
     let mut table = table;
     let mut parts = field.split('.').peekable();
@@ -216,6 +225,9 @@ fn set(table: &mut Table, field: &str, value: Value) -> Result<(), String> {
         }
         walked.push_str(part);
         if parts.peek().is_none() {
+            if let Some(other) = other_name(&walked) {
+                table.remove(leaf(other));
+            }
             table.insert(part.to_owned(), value);
             return Ok(());
         }
@@ -235,7 +247,7 @@ mod tests {
     use super::*;
 
     const SWEEP: &str =
-        "[parameters]\ntau = [40e3, 45e3]\n\n[transcription]\npieces = [4, 5, \"small\"]\n";
+        "[parameters]\ntau = [40e3, 45e3]\n\n[transcription]\nintervals = [4, 5, \"small\"]\n";
 
     fn base() -> Scenario {
         Scenario::from_toml_str(crate::scenario::tests::MINIMAL, "s.toml").unwrap()
@@ -244,7 +256,8 @@ mod tests {
     #[test]
     fn points_are_the_product_in_the_files_order() {
         // Written out of the (sorted) order of the keys: the file's order counts.
-        let text = "[transcription]\npieces = [4, 5]\n[bounds]\ntime = [[0.1, 2.0], [0.1, 3.0]]\n";
+        let text =
+            "[transcription]\nintervals = [4, 5]\n[bounds]\ntime = [[0.1, 2.0], [0.1, 3.0]]\n";
         let sweep = Sweep::from_toml_str(text, "sweep.toml").unwrap();
         assert_eq!(sweep.points(), 4);
         let point = |p| -> Vec<String> {
@@ -254,17 +267,17 @@ mod tests {
         };
         assert_eq!(
             point(1),
-            ["transcription.pieces = 4", "bounds.time = [0.1, 3.0]"]
+            ["transcription.intervals = 4", "bounds.time = [0.1, 3.0]"]
         );
         assert_eq!(
             point(2),
-            ["transcription.pieces = 5", "bounds.time = [0.1, 2.0]"]
+            ["transcription.intervals = 5", "bounds.time = [0.1, 2.0]"]
         );
         let s = sweep.scenario(&base(), 3).unwrap();
-        assert_eq!((s.transcription.pieces, s.bounds.time), (5, (0.1, 3.0)));
+        assert_eq!((s.transcription.intervals, s.bounds.time), (5, (0.1, 3.0)));
         assert_eq!(
             s.source_path(),
-            Some("s.toml at sweep point 3 (transcription.pieces = 5, bounds.time = [0.1, 3.0])")
+            Some("s.toml at sweep point 3 (transcription.intervals = 5, bounds.time = [0.1, 3.0])")
         );
         // The rest of the scenario is kept.
         assert_eq!(s.target.theta, base().target.theta);
@@ -301,12 +314,12 @@ mod tests {
     #[test]
     fn a_points_errors_at_swept_keys_point_at_their_value() {
         let sweep = Sweep::from_toml_str(SWEEP, "sweep.toml").unwrap();
-        // Point 5: tau = 45e3, pieces = "small" — a type error of the scenario.
+        // Point 5: tau = 45e3, intervals = "small" — a type error of the scenario.
         let e = sweep.scenario(&base(), 5).unwrap_err();
         let d = &e.diagnostics()[0];
         assert_eq!(
             (d.path.as_str(), d.field.as_str(), d.location),
-            ("sweep.toml", "transcription.pieces[2]", Some((5, 17)))
+            ("sweep.toml", "transcription.intervals[2]", Some((5, 20)))
         );
         // A key the scenario format does not know.
         let sweep = Sweep::from_toml_str("[bounds]\ntimes = [[0.1, 2.0]]\n", "sweep.toml").unwrap();
@@ -338,5 +351,39 @@ mod tests {
         let elsewhere = s.error_at("bounds.theta[1]", "empty bound");
         let kept = sweep.locate(0, ScenarioError::Invalid(vec![elsewhere.clone()]));
         assert_eq!(kept.diagnostics(), [elsewhere]);
+    }
+
+    #[test]
+    fn a_renamed_key_is_swept_under_either_name() {
+        let base = |key: &str| {
+            let text = format!(
+                "{}[transcription]\n{key} = 10\n",
+                crate::scenario::tests::MINIMAL
+            );
+            Scenario::from_toml_str(&text, "s.toml").unwrap()
+        };
+        // The base writes one name, the sweep the other.
+        for (written, swept) in [("intervals", "pieces"), ("pieces", "intervals")] {
+            let text = format!("[transcription]\n{swept} = [4, 0]\n");
+            let sweep = Sweep::from_toml_str(&text, "sweep.toml").unwrap();
+            let s = sweep.scenario(&base(written), 1).unwrap();
+            assert_eq!(s.transcription.intervals, 0);
+            // A problem found at the key is placed at the sweep's value.
+            let e = s.error_at("transcription.intervals", "needs at least 1 interval");
+            let located = sweep.locate(1, ScenarioError::Invalid(vec![e]));
+            let d = &located.diagnostics()[0];
+            let field = format!("transcription.{swept}[1]");
+            assert_eq!(
+                (d.path.as_str(), d.field.as_str(), d.location),
+                ("sweep.toml", field.as_str(), Some((2, swept.len() + 8)))
+            );
+        }
+        let both = "[transcription]\nintervals = [4]\npieces = [5]\n";
+        assert_eq!(
+            Sweep::from_toml_str(both, "sweep.toml")
+                .unwrap_err()
+                .to_string(),
+            "sweep.toml:3:10: error: transcription.pieces: the old name of `transcription.intervals`, which the sweep varies too: vary one of them\n  |\n3 | pieces = [5]\n  |          ^^^"
+        );
     }
 }

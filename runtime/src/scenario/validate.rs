@@ -2,7 +2,7 @@
 //! problem found is collected, placed at its key path in the file.
 
 use super::diagnostic::{Diagnostic, ScenarioError};
-use super::key_path::span_of;
+use super::key_path::{as_written, span_of};
 use super::{BoundaryState, Origin, Scenario, Torque};
 use crate::model::{Model, Parameters, state_parts};
 use crate::ocp::check::{self, PER_COORDINATE, Problem, Report, STATE_PARTS};
@@ -16,12 +16,12 @@ impl Scenario {
     /// resolves `"gravity-holding"` torques as `u = −h(θ, 0)` (w = 0,
     /// [`holding_torques`]), and checks — by the checks of
     /// [`OcpSpec::validate`] — that every vector has NQ entries, every bound
-    /// is non-empty, the time bounds are positive and finite, `pieces` and
-    /// `steps_per_piece` are ≥ 1, so is `mpc.replan_every`, `initial_time`
-    /// and every entry of a non-empty `starts` lie within `bounds.time`, the
-    /// fixed entries of both boundary states lie within the θ, θ̇ and u
-    /// bounds, and a boundary state without free entries satisfies the
-    /// model's smooth constraint pieces `c(s, 0) ≤ 0`.
+    /// is non-empty, the time bounds are positive and finite, `intervals`
+    /// and `steps_per_interval` are ≥ 1, so is `mpc.replan_every`,
+    /// `initial_time` and every entry of a non-empty `starts` lie within
+    /// `bounds.time`, the fixed entries of both boundary states lie within
+    /// the θ, θ̇ and u bounds, and a boundary state without free entries
+    /// satisfies the model's smooth constraint pieces `c(s, 0) ≤ 0`.
     /// Whether `model` is the model the scenario names is the caller's
     /// business.
     ///
@@ -38,8 +38,9 @@ impl Scenario {
 
     /// An error at the key path `field` (`model`, `bounds.theta[1]`),
     /// placed at its value in the file or at its nearest parent written
-    /// there: for what the caller checks itself, such as whether the model
-    /// is one it knows.
+    /// there (a renamed key named and placed as the file writes it): for
+    /// what the caller checks itself, such as whether the model is one it
+    /// knows.
     pub fn error_at(&self, field: &str, message: impl Into<String>) -> Diagnostic {
         let mut errors = Errors::new(self.origin.as_ref());
         errors.at_value(field.into(), message.into());
@@ -100,9 +101,12 @@ impl Scenario {
         check::time_bounds(&mut errors, "bounds.time", b.time);
 
         let tr = &self.transcription;
-        check::at_least_one(&mut errors, "transcription.pieces", tr.pieces, "piece");
-        let steps = tr.steps_per_piece;
-        check::at_least_one(&mut errors, "transcription.steps_per_piece", steps, "step");
+        let (intervals, steps) = (
+            "transcription.intervals",
+            "transcription.steps_per_interval",
+        );
+        check::at_least_one(&mut errors, intervals, tr.intervals, "interval");
+        check::at_least_one(&mut errors, steps, tr.steps_per_interval, "step");
         let initial_time =
             (tr.initial_time).unwrap_or_else(|| OcpSpec::default_initial_time(b.time));
         let given = tr
@@ -114,7 +118,7 @@ impl Scenario {
             check::within(&mut errors, field, (t, None), "bounds.time", b.time);
         }
         let replan_every = self.mpc.replan_every;
-        let between = "piece between re-plans";
+        let between = "interval between re-plans";
         check::at_least_one(&mut errors, "mpc.replan_every", replan_every, between);
         let (rho, finite) = (self.mpc.soft_penalty, |v: f64| {
             (0.0..f64::INFINITY).contains(&v)
@@ -159,8 +163,8 @@ impl Scenario {
             u: b.u.clone(),
             v: b.v.clone(),
             time: b.time,
-            intervals: tr.pieces,
-            steps_per_interval: tr.steps_per_piece,
+            intervals: tr.intervals,
+            steps_per_interval: tr.steps_per_interval,
             path_constraints: tr.path_constraints,
             initial_time,
             backoffs: None,
@@ -188,6 +192,11 @@ impl<'a> Errors<'a> {
     }
 
     fn push(&mut self, field: String, message: String, key: bool) {
+        // A renamed key is named as the file writes it, and placed there.
+        let field = match &self.table {
+            Some(t) => as_written(t, &field),
+            None => field,
+        };
         let span = self.table.as_ref().and_then(|t| span_of(t, &field, key));
         self.found
             .push(Diagnostic::new(self.origin, field, message, span));
