@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Nominal OCP (7) of the youBot case study: Vitrum's SQP against CasADi + IPOPT
-# on the same transcription (N = 10, 10 RK4 steps per piece), solve time only,
+# on the same transcription (N = 10, 10 RK4 steps per interval), solve time only,
 # side by side in one run (the machine is shared and noisy: read the ratios).
 #
 #   bench/compare_ipopt.sh [--reps K] [--codegen] [--initial-time T0]

@@ -12,8 +12,8 @@ Transcription (the Rust side uses the same one)
   ``ṡ = f(s, 0) + G v``, ``f = (θ̇, Γ⁻¹(h + u), 0)``, ``G = [0; 0; I₃]``.
 * Time scaled to ``τ ∈ [0, 1]``: ``ds/dτ = T (f(s, 0) + G v)``; ``T`` is a
   decision variable, ``T ∈ [0.05, 10]`` s.
-* Multiple shooting, ``N = 10`` pieces, ``v`` piecewise constant; each piece is
-  integrated by 10 explicit RK4 steps of size ``1/(N·10)`` in τ.
+* Multiple shooting, ``N = 10`` intervals, ``v`` piecewise constant; each
+  interval is integrated by 10 explicit RK4 steps of size ``1/(N·10)`` in τ.
   Decision vector (this order)::
 
       x = (s_0, v_0, s_1, v_1, …, s_{N−1}, v_{N−1}, s_N, T)      (9(N+1) + 3N + 1 = 130)
@@ -69,7 +69,7 @@ DEFAULT_OUT = os.path.join(HERE, "nominal_reference.json")
 BUILD_DIR = os.path.join(HERE, "build")
 
 # --- problem data (docs/model.md, docs/problems.md) ----------------------------
-N_PIECES = 10
+N_INTERVALS = 10
 RK4_STEPS = 10
 T_BOUNDS = (0.05, 10.0)
 T_GUESS = 1.0
@@ -132,7 +132,7 @@ def strain_pieces(terms, tau):
     return ca.vertcat(*out)
 
 
-def rk4_piece(ode, n_steps, dtau, sym=ca.MX):
+def rk4_interval(ode, n_steps, dtau, sym=ca.MX):
     """Φ(s, v, T): ``n_steps`` RK4 steps of size ``dtau`` for ds/dτ = T·ode(s, v).
 
     With ``sym=ca.MX`` (used in the NLP) the steps are an MX graph of calls to
@@ -168,17 +168,17 @@ def boundary_states(fns, theta0=THETA0, thetaT=THETAT):
 class NominalOCP:
     """The NLP of OCP (7) and its IPOPT solver (built once)."""
 
-    def __init__(self, strain=True, tau=TAU_CASE, n_pieces=N_PIECES, rk4_steps=RK4_STEPS,
+    def __init__(self, strain=True, tau=TAU_CASE, n_intervals=N_INTERVALS, rk4_steps=RK4_STEPS,
                  model=None, h_mode="jtimes", expand=False, ipopt_options=None):
-        self.strain, self.tau, self.N, self.M = strain, tau, n_pieces, rk4_steps
+        self.strain, self.tau, self.N, self.M = strain, tau, n_intervals, rk4_steps
         t0 = time.perf_counter()
         if model is None:
             model = YoubotGlassModel(h_mode=h_mode)
         self.model = model
         self.fns = build_model_functions(model)
-        N = n_pieces
+        N = n_intervals
         self.dtau = 1.0 / (N * rk4_steps)
-        self.Phi = rk4_piece(self.fns["ode"], rk4_steps, self.dtau)
+        self.Phi = rk4_interval(self.fns["ode"], rk4_steps, self.dtau)
 
         st = ca.SX.sym("s", 9)
         self.strain_fun = ca.Function(
@@ -323,15 +323,15 @@ class NominalOCP:
         return S, V, x[i]
 
     def resimulate(self, S, V, T, substeps=100):
-        """Fine re-simulation of the solution: ``substeps`` RK4 steps per piece.
+        """Fine re-simulation of the solution: ``substeps`` RK4 steps per interval.
 
-        Two trajectories: (i) per piece, restarted from each node s_k (what the
+        Two trajectories: (i) per interval, restarted from each node s_k (what the
         multiple-shooting solution claims between nodes), (ii) one continuous
         simulation from s_0 with the optimal v (the open-loop trajectory).
         Returns the strain maxima along (i) and the integration gaps.
         """
         N = self.N
-        fine = rk4_piece(self.fns["ode"], 1, 1.0 / (N * substeps), sym=ca.SX)
+        fine = rk4_interval(self.fns["ode"], 1, 1.0 / (N * substeps), sym=ca.SX)
         sig = self.fns["sigma"]
         t_grid, sx_all, sy_all = [], [], []
         node_gap = 0.0
@@ -361,7 +361,7 @@ class NominalOCP:
         sx_all, sy_all = np.array(sx_all), np.array(sy_all)
         ix, iy = int(np.argmax(sx_all)), int(np.argmax(sy_all))
         return {
-            "substeps_per_piece": substeps,
+            "substeps_per_interval": substeps,
             "max_sigma_x": float(sx_all[ix]), "t_max_sigma_x": t_grid[ix],
             "max_sigma_y": float(sy_all[iy]), "t_max_sigma_y": t_grid[iy],
             "max_sigma_x_continuous": float(np.max(sx_c)),
@@ -465,7 +465,7 @@ def run_variant(name, model=None, verbose=True, substeps=100):
         print(f"  nodes: max σx = {res['max_node_sigma_x']:.3f} Pa, max σy = {res['max_node_sigma_y']:.3f} Pa"
               + (f", active strain pieces = {n_active}, max multiplier = {max_lam:.3e}"
                  if cfg["strain"] else ""))
-        print(f"  between nodes ({substeps} RK4 substeps/piece): max σx = {fine['max_sigma_x']:.3f} Pa"
+        print(f"  between nodes ({substeps} RK4 substeps/interval): max σx = {fine['max_sigma_x']:.3f} Pa"
               f" (t = {fine['t_max_sigma_x']:.4f} s), max σy = {fine['max_sigma_y']:.3f} Pa;"
               f" overshoot of τ: σx {fine['max_sigma_x'] / cfg['tau'] - 1:+.4%}")
         print(f"  node gap fine vs 10-step RK4 = {fine['max_node_gap_fine_vs_transcription']:.2e},"
@@ -501,7 +501,7 @@ def main():
     if names == sorted(VARIANTS):
         header = {"_meta": {
             "problem": "nominal time-optimal OCP (7), docs/problems.md; transcription in bench/ipopt/nominal_ocp.py",
-            "N": N_PIECES, "rk4_steps_per_piece": RK4_STEPS, "T_bounds": list(T_BOUNDS),
+            "N": N_INTERVALS, "rk4_steps_per_interval": RK4_STEPS, "T_bounds": list(T_BOUNDS),
             "k_L": K_L, "theta0": list(THETA0), "thetaT": list(THETAT),
             "casadi": ca.__version__, "solver": "ipopt, exact Hessian, tol 1e-10, acceptable_iter 0",
             "x_layout": "s_0, v_0, s_1, v_1, ..., s_{N-1}, v_{N-1}, s_N, T",

@@ -23,13 +23,13 @@ Transcription (that of runtime/src/tube/transcription.rs)
   (Q̃ by its upper triangle, row by row: 9 + 45), ``P_k = (v_ref, K̃ (3 × 9,
   row-major), λ, κ)`` (32), T, and the packed upper-triangular U of
   ``D⁻¹ Q_T D⁻¹ − Q̃_N = UᵀU`` (45): 960 variables for N = 10.
-* N pieces of ``steps`` RK4 steps (robust.json's; the case study: 10 and 10,
-  h = 0.01 in τ); P_k constant on a piece.
+* N intervals of ``steps`` RK4 steps (robust.json's; the case study: 10 and 10,
+  h = 0.01 in τ); P_k constant on an interval.
 * Equalities: the continuity defects ``Φ(X_k, P_k, T) − X_{k+1}`` (54 per
-  piece), then the terminal condition (45).
+  interval), then the terminal condition (45).
 * Inequalities (``runtime/src/tube/tightening.rs``), each scaled to O(1) and
   imposed ≤ −margin (margin 3e-3, ``REFINE_MARGIN`` of cli/src/robust.rs):
-  per piece the 26 tightened rows at the node and after each of the first
+  per interval the 26 tightened rows at the node and after each of the first
   9 steps, the 6 input rows also after the 10th, then the 20 state rows at
   X_N (2 680 rows). In order:
 
@@ -49,7 +49,7 @@ Transcription (that of runtime/src/tube/transcription.rs)
 Data and start from a Vitrum ``robust.json`` (the zero-order solution) and
 the ``robust_tube.csv`` written beside it:
 Q_w, Q_T, ε, τ, the node tube ``nodes[k].q``, ``.Q``, the law
-``intervals[k].v_ref``, ``.K``, ``.lambda``, ``.kappa`` (the piece means of
+``intervals[k].v_ref``, ``.K``, ``.lambda``, ``.kappa`` (the interval means of
 the tube's λ, κ, clamped to their bounds) and T; U is the Cholesky factor of
 the terminal gap, as in ``TubeShooting::warm_start``. The start is then
 clamped into the bounds, as Vitrum's SQP clamps its guess: the zero-order
@@ -59,7 +59,7 @@ the clamped law, whose nodes no longer continue each other exactly.
 Simplifications against Vitrum
 ------------------------------
 * Ω: Vitrum's (14) has Ω_n per RK4 step and Ω_c per sample, those of the
-  zero-order tube's steps (``TubeShooting::set_omega``: sample j of piece k
+  zero-order tube's steps (``TubeShooting::set_omega``: sample j of interval k
   takes step ``min(k·steps + j, N·steps − 1)``'s). robust.json has them at
   the nodes only, i.e. at the steps ``k·steps`` (node N: the last step).
   Ω_n of every step is recovered exactly from the tube's semi-axes in
@@ -102,7 +102,7 @@ from nominal_ocp import ca, np  # noqa: E402
 NS, NV, NW = 9, 3, 3
 NPACK = NS * (NS + 1) // 2
 NX = NS + NPACK               # tube state (q, Q̃)
-NP = NV + NV * NS + 2         # piece parameters (v_ref, K̃, λ, κ)
+NP = NV + NV * NS + 2         # interval parameters (v_ref, K̃, λ, κ)
 N_INPUT_ROWS = 2 * NV
 MARGIN = 3e-3                 # cli/src/robust.rs REFINE_MARGIN
 GAIN_BOUND = 100.0            # cli/src/robust.rs GAIN_BOUND
@@ -220,14 +220,14 @@ class RobustData:
         self.epsilon = float(r["epsilon"])
         self.tau = float(r["tau"])
         self.time = float(r["T"])
-        nodes, pieces = r["nodes"], r["intervals"]
+        nodes, intervals = r["nodes"], r["intervals"]
         self.q = np.array([n["q"] for n in nodes], dtype=float)
         self.shape = np.array([n["Q"] for n in nodes], dtype=float)
-        self.pieces, self.steps = len(pieces), len(pieces[0]["lambda_steps"])
-        n_steps = self.pieces * self.steps
+        self.intervals, self.steps = len(intervals), len(intervals[0]["lambda_steps"])
+        n_steps = self.intervals * self.steps
         # Node k holds step min(k·steps, last)'s Ω; Ω_c of the other steps
         # by interpolation, Ω_n recovered from the tube (RobustOCP).
-        self.known_steps = np.minimum(np.arange(self.pieces + 1) * self.steps, n_steps - 1)
+        self.known_steps = np.minimum(np.arange(self.intervals + 1) * self.steps, n_steps - 1)
         self.node_omega_n = np.array([n["omega_n"] for n in nodes], dtype=float)
         self.omega_c = interpolate(self.known_steps, [n["omega_c"] for n in nodes], n_steps)
         csv = os.path.join(os.path.dirname(path), "robust_tube.csv")
@@ -235,15 +235,15 @@ class RobustData:
         self.semi_axes = np.column_stack([table[f"semi_axis{i}"] for i in range(NS)])
         if len(self.semi_axes) != n_steps + 1:
             raise SystemExit(f"{csv}: needs {n_steps + 1} samples, has {len(self.semi_axes)}")
-        self.v_ref = np.array([p["v_ref"] for p in pieces], dtype=float)
-        self.gain = np.array([p["K"] for p in pieces], dtype=float)
-        self.rates = np.clip(np.array([[p["lambda"], p["kappa"]] for p in pieces], dtype=float),
+        self.v_ref = np.array([p["v_ref"] for p in intervals], dtype=float)
+        self.gain = np.array([p["K"] for p in intervals], dtype=float)
+        self.rates = np.clip(np.array([[p["lambda"], p["kappa"]] for p in intervals], dtype=float),
                              *RATE_BOUNDS)
         self.step_rates = np.clip(np.array([np.transpose([p["lambda_steps"], p["kappa_steps"]])
-                                            for p in pieces], dtype=float), *RATE_BOUNDS)
+                                            for p in intervals], dtype=float), *RATE_BOUNDS)
 
     def omega_c_at(self, k, j):
-        """Ω_c of sample j (0..steps) of piece k, as Vitrum's set_omega takes it."""
+        """Ω_c of sample j (0..steps) of interval k, as Vitrum's set_omega takes it."""
         return self.omega_c[min(k * self.steps + j, len(self.omega_c) - 1)]
 
 
@@ -252,7 +252,7 @@ class RobustOCP:
 
     def __init__(self, data: RobustData, ipopt_options=None):
         t0 = time.perf_counter()
-        self.data, self.N, self.steps = data, data.pieces, data.steps
+        self.data, self.N, self.steps = data, data.intervals, data.steps
         model = no.YoubotGlassModel(h_mode="jtimes")
         fns = no.build_model_functions(model)
         self.d = np.sqrt(np.diag(data.q_T))
@@ -433,7 +433,7 @@ class RobustOCP:
     def start_check(self):
         """Constraint values at the (clamped) start: Vitrum's violation measure,
         the largest continuity defects (q and Q̃ parts, absolute) and their
-        piece, the terminal defect, the largest tightened row plus the margin
+        interval, the terminal defect, the largest tightened row plus the margin
         (≤ 0: met) and how many start values were clamped into their bounds.
 
         ``zero_order_defects``: the zero-order law itself (unclamped) integrated
@@ -448,7 +448,7 @@ class RobustOCP:
             "violation": violation,
             "max_defect_q": float(np.max(np.abs(defects[:, :NS]))),
             "max_defect_Q_scaled": float(np.max(np.abs(defects[:, NS:]))),
-            "max_defect_piece": int(np.argmax(np.max(np.abs(defects), axis=1))),
+            "max_defect_interval": int(np.argmax(np.max(np.abs(defects), axis=1))),
             "max_terminal_defect": float(np.max(np.abs(g[self.N * NX:self.n_eq]))),
             "max_row_plus_margin": float(np.max(rows)),
             "rows_above_minus_margin": int(np.sum(rows > 0)),
@@ -549,7 +549,7 @@ def main():
         print(f"start (zero-order, T = {ocp.data.time:.6f} s, {check['clamped_start_values']} values"
               f" clamped into their bounds): violation {check['violation']:.3e}; max defect"
               f" q {check['max_defect_q']:.2e}, Q̃ {check['max_defect_Q_scaled']:.2e}"
-              f" (piece {check['max_defect_piece']}), terminal {check['max_terminal_defect']:.2e};"
+              f" (interval {check['max_defect_interval']}), terminal {check['max_terminal_defect']:.2e};"
               f" largest row + margin {check['max_row_plus_margin']:+.2e}"
               f" ({check['rows_above_minus_margin']} rows above −margin,"
               f" {check['rows_within_1e-2_of_bound']} within 1e-2)")

@@ -290,7 +290,7 @@ fn nominal_writes_json_csv_and_figures() {
             "t,theta1,theta2,theta3,theta_dot1,theta_dot2,theta_dot3,u1,u2,u3,v1,v2,v3,sigma_x,sigma_y"
         )
     );
-    // N = 10 pieces × 10 steps × 10 substeps, plus t = 0.
+    // N = 10 intervals × 10 steps × 10 substeps, plus t = 0.
     assert_eq!(lines.count(), 1001);
     for stem in ["nominal_theta", "nominal_u", "nominal_sigma"] {
         let png = std::fs::read(out.join(format!("{stem}.png"))).expect("PNG");
@@ -432,9 +432,9 @@ fn nominal_time(scenario: &str) -> f64 {
 /// [0, T/2] and −1 after, and from rest at distance d it takes T* = 2√d
 /// (Pontryagin, Boltyanskii, Gamkrelidze, Mishchenko, *The Mathematical
 /// Theory of Optimal Processes*, 1962, the time-optimal control of ẍ = u):
-/// T* = 2, exactly. With N = 10 pieces the switch is a node and RK4 is exact
-/// for these dynamics, so `vitrum nominal` must find T* to the solver's
-/// tolerance.
+/// T* = 2, exactly. With N = 10 intervals the switch is a node and RK4 is
+/// exact for these dynamics, so `vitrum nominal` must find T* to the
+/// solver's tolerance.
 #[test]
 fn nominal_solves_the_minimum_time_double_integrator_to_its_optimum() {
     let t = nominal_time("double_integrator.toml");
@@ -474,7 +474,7 @@ fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
 /// in T* = π √(R/g) = 1.00303334… s (Johann Bernoulli, *Acta Eruditorum*,
 /// 1696–97; the closed form of the cycloid's half period). The optimal angle
 /// grows at a constant rate, which a rate-controlled input represents
-/// exactly, so only RK4's error (N = 10 pieces of 20 steps) is left.
+/// exactly, so only RK4's error (N = 10 intervals of 20 steps) is left.
 #[test]
 fn nominal_solves_the_brachistochrone_to_the_cycloid() {
     let t = nominal_time("brachistochrone.toml");
@@ -796,11 +796,11 @@ fn robust_writes_json_csv_and_figures() {
     assert!((nodes[10]["t"].as_f64().unwrap() - t).abs() < 1e-9);
     let intervals = v["intervals"].as_array().unwrap();
     assert_eq!(intervals.len(), 10);
-    for piece in intervals {
-        assert_eq!(piece["v_ref"].as_array().unwrap().len(), 3);
-        assert_eq!(shape(&piece["K"]), (3, 9));
-        assert!(piece["lambda"].as_f64().unwrap() > 0.0);
-        assert!(piece["kappa"].as_f64().unwrap() > 0.0);
+    for interval in intervals {
+        assert_eq!(interval["v_ref"].as_array().unwrap().len(), 3);
+        assert_eq!(shape(&interval["K"]), (3, 9));
+        assert!(interval["lambda"].as_f64().unwrap() > 0.0);
+        assert!(interval["kappa"].as_f64().unwrap() > 0.0);
     }
     // The tube CSV: a row per integrator step; at each, the strain at the
     // centre lies below its bound less the tube's backoff.
