@@ -46,17 +46,11 @@ fn spec() -> OcpSpec {
 }
 
 fn settings(qw: f64) -> ZeroOrderSettings {
-    let diag = |v: &[f64]| -> Vec<f64> {
-        let n = v.len();
-        (0..n * n)
-            .map(|k| if k % (n + 1) == 0 { v[k / n] } else { 0.0 })
-            .collect()
-    };
     ZeroOrderSettings {
         bounder: Bounder::Optimised(OptimisedSettings::default()),
         disturbance: vec![qw],
-        initial_shape: diag(&[1e-6; 3]),
-        terminal: diag(&[0.04, 0.25, 0.25]),
+        initial_shape: common::diag(&[1e-6; 3]),
+        terminal: common::diag(&[0.04, 0.25, 0.25]),
         inflation: 0.1,
         substeps: 1,
         trace_weights: vec![1.0; 3],

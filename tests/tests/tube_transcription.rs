@@ -22,12 +22,6 @@ fn step(x: &[f64], j: usize) -> f64 {
     1e-5 * x[j].abs().max(1e-2)
 }
 
-fn diag(n: usize, v: &[f64]) -> Vec<f64> {
-    (0..n * n)
-        .map(|k| if k % (n + 1) == 0 { v[k / n] } else { 0.0 })
-        .collect()
-}
-
 #[test]
 fn jacobian_and_lagrangian_hessian_match_differences() {
     let mut m = YoubotGlass::default();
@@ -39,8 +33,8 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     let n = YoubotGlass::NS;
     let spec = RobustSpec {
         nominal: nominal.clone(),
-        disturbance: diag(3, &[0.25; 3]),
-        terminal: diag(n, &[0.04, 0.04, 0.04, 0.5, 0.5, 0.5, 1.0, 1.0, 1.0]),
+        disturbance: common::diag(&[0.25; 3]),
+        terminal: common::diag(&[0.04, 0.04, 0.04, 0.5, 0.5, 0.5, 1.0, 1.0, 1.0]),
         epsilon: 1e-2,
         gain_bound: 100.0,
         lambda: (1e-3, 1e3),
@@ -67,7 +61,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         kappa: (1e-3, 1e3),
         rates: None,
     };
-    let q0 = diag(n, &[1e-2; 9]);
+    let q0 = common::diag(&[1e-2; 9]);
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();
     let scale = vec![1.0 / 45e3; YoubotGlass::CONSTRAINTS.len()];
     let mut nlp = TubeShooting::new(&m, spec, &scale);

@@ -16,7 +16,8 @@
 //! along its optimum; that law's own tube from `E(x, εI)`, with Ω bounded
 //! on it ([`crate::tube::verify`]); then the same again, tightened by that
 //! smaller tube. A new plan replaces the old one only if it
-//! passes on its own tube (every tightened constraint, `Q(T) ⪯ Q_T`, the
+//! passes on its own tube (every tightened constraint, the tube ending in
+//! `E(s_T, Q_T)`, the
 //! containment) and arrives no later (up to rounding); otherwise the old
 //! plan, still valid, goes on and the decision says why. So every law applied is one of a
 //! verified tube that contains the state, and the closed loop keeps the

@@ -9,7 +9,8 @@
 //! - `check ≤` [`CHECK_TOLERANCE`]: every path constraint tightened by that
 //!   tube holds at every sample (at the tube's centres, under the law's
 //!   `v_ref`) and, with its rise ([`super::between`]), between them;
-//! - `terminal ≤ 1`: `Q(T) ⪯ Q_T`;
+//! - `terminal ≤ 1`: the tube ends inside `E(s_T, Q_T)`, its centre's
+//!   offset from s_T included ([`terminal_ratio`]);
 //! - `containment ≤ 1`: every step's tube lies inside the one its Ω was
 //!   computed on.
 
@@ -30,7 +31,8 @@ pub const CHECK_TOLERANCE: f64 = 1e-6;
 pub struct Verdict {
     /// Largest tightened path constraint, as a fraction of its range.
     pub check: f64,
-    /// `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})`.
+    /// [`terminal_ratio`]: `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})` when the
+    /// centre ends at s_T.
     pub terminal: f64,
     /// Largest containment of a step's tube in its Ω's tube.
     pub containment: f64,
@@ -72,7 +74,7 @@ pub fn verify<M: Model>(
     let v_ref: Vec<Vec<f64>> = law.iter().map(|interval| interval.v_ref.clone()).collect();
     let verdict = Verdict {
         check: check(model, spec, &tube.q, &v_ref, &backoffs),
-        terminal: terminal_ratio(&tube, &settings.terminal),
+        terminal: terminal_ratio(&tube, &settings.terminal, &spec.target),
         containment: tube.containment,
     };
     Ok(Checked {

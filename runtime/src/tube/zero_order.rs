@@ -7,8 +7,9 @@
 //! piece, `√Qᵢᵢ` for a state bound (each plus its rise between the
 //! samples, [`super::between`]), `max √(KᵢQKᵢᵀ)` over an interval for an
 //! input bound (the rows of (11)–(13) less the nominal values). It stops
-//! when the last optimum meets the constraints tightened by *its own*
-//! tube's backoffs (the *check*, a fraction of each constraint's range;
+//! when its tube's centres — which the law follows, and which drift from the
+//! optimum where the model is unstable — meet the constraints tightened by
+//! that tube's backoffs (the *check*, a fraction of each constraint's range;
 //! ≤ 0 passes), T has settled (it moved by at most `time_tolerance` since
 //! an iteration that was itself tightened by a tube), the tube ends inside
 //! `E(s_T, Q_T)` and every step's tube lies inside the one its Ω was
@@ -17,8 +18,9 @@
 //! step — a feasible point of (14) with K, λ, κ fixed, as valid as the
 //! bounder's Ω.
 //!
-//! The OCP is tightened by the backoffs times `1 + margin`, so that the
-//! next tube, a little different, still fits. The first iteration has no
+//! The OCP is tightened by the backoffs, widened by how far the tube's
+//! centres lay from the optimum, times `1 + margin`, so that the next tube,
+//! a little different, still fits. The first iteration has no
 //! tube yet: it narrows only the inputs, to `fraction · k_L`, which leaves
 //! the feedback room and slows the first trajectory, whose tube is then
 //! smaller — unless the scheme starts from an earlier solution
@@ -98,7 +100,7 @@ pub struct ZeroOrderIteration {
     pub sqp_iterations: usize,
     /// The check (≤ 0 passes), `None` if no tube was found.
     pub check: Option<f64>,
-    /// `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})` (≤ 1 passes).
+    /// [`terminal_ratio`] (≤ 1 passes).
     pub terminal: Option<f64>,
 }
 
@@ -218,18 +220,20 @@ pub(super) fn solve_checked<M: Model>(
                 return end(status, message, iterations, nominal, law, None);
             }
         };
+        // Checked on the tube's own centres, which the law follows: they
+        // drift from the plan where the model is unstable.
         let needed = tube_backoffs(model, spec, &tube, &law);
-        let check = check(model, spec, &nominal.fine.s, &nominal.node_v, &needed);
-        let terminal = terminal_ratio(&tube, &settings.terminal);
+        let check = check(model, spec, &tube.q, &nominal.node_v, &needed);
+        let terminal = terminal_ratio(&tube, &settings.terminal, &spec.target);
         entry.check = Some(check);
         entry.terminal = Some(terminal);
         log(&entry);
         iterations.push(entry);
         if !terminal.is_finite() || terminal > 1.0 {
             let message = format!(
-                "the tube ends outside E(s_T, Q_T): λ_max(Q_T^-1/2 Q(T) Q_T^-1/2) = {terminal:.3} > 1 \
-                 ({}); Q_T is out of reach of this feedback",
-                terminal_excess(&tube, &settings.terminal, ns)
+                "the tube ends outside E(s_T, Q_T): {terminal:.3} > 1 ({}); Q_T is out of reach \
+                 of this feedback",
+                terminal_excess(&tube, &settings.terminal, &spec.target)
             );
             return end(
                 ZeroOrderStatus::Infeasible,
@@ -275,7 +279,10 @@ pub(super) fn solve_checked<M: Model>(
                 Some(tube),
             );
         }
-        backoffs = scaled(&needed, 1.0 + settings.margin);
+        backoffs = scaled(
+            &widened_by_drift(model, &needed, &tube.q, &nominal.fine.s),
+            1.0 + settings.margin,
+        );
         guess = Guess::new(
             spec,
             ns,
@@ -534,16 +541,74 @@ fn scaled(b: &Backoffs, factor: f64) -> Backoffs {
     }
 }
 
-/// `λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2})` of the tube's last sample: ≤ 1 iff
-/// `Q(T) ⪯ Q_T`.
-pub fn terminal_ratio(tube: &Tube, terminal: &[f64]) -> f64 {
-    containment(terminal, tube.shape.last().expect("a sample"), 0.0)
+/// `b` widened by how far the tube's centres `q` lie from the plan's samples
+/// `s`: at each sample by `|qᵢ − sᵢ|` on every state row and by
+/// `c(q) − c(s)` on every piece where that is positive. The plan that this
+/// tightens then leaves room for its tube's centre to drift from it as this
+/// one's did (the zero-order assumption, as for the backoffs themselves).
+fn widened_by_drift<M: Model>(model: &M, b: &Backoffs, q: &[Vec<f64>], s: &[Vec<f64>]) -> Backoffs {
+    let w0 = vec![0.0; M::NW];
+    let pieces = |x: &[f64]| {
+        let mut c = vec![0.0; M::CONSTRAINTS.len()];
+        model.constraints(x, &w0, &mut c);
+        c
+    };
+    let widen = |rows: &[Vec<f64>], drift: &dyn Fn(usize) -> Vec<f64>| -> Vec<Vec<f64>> {
+        (rows.iter().enumerate())
+            .map(|(j, row)| row.iter().zip(drift(j)).map(|(b, d)| b + d).collect())
+            .collect()
+    };
+    let state_drift = |j: usize| {
+        (q[j].iter().zip(&s[j]))
+            .map(|(a, b)| (a - b).abs())
+            .collect()
+    };
+    let piece_drift = |j: usize| {
+        (pieces(&q[j]).iter().zip(pieces(&s[j])))
+            .map(|(a, b)| (a - b).max(0.0))
+            .collect()
+    };
+    Backoffs {
+        states: widen(&b.states, &state_drift),
+        pieces: widen(&b.pieces, &piece_drift),
+        inputs: b.inputs.clone(),
+    }
 }
 
-/// The components whose terminal semi-axis exceeds Q_T's, for messages.
-fn terminal_excess(tube: &Tube, terminal: &[f64], n: usize) -> String {
+/// Whether the tube ends inside `E(s_T, Q_T)`, as
+/// `(√(dᵀQ_T⁻¹d) + √λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2}))²` with `d = q(T) − s_T`
+/// on the target's fixed entries: ≤ 1 implies `E(q(T), Q(T)) ⊆ E(s_T, Q_T)`,
+/// since a point `q + Q^{1/2}u` with `|u| ≤ 1` is at most
+/// `|Q_T^{-1/2}d| + |Q_T^{-1/2}Q^{1/2}u|` from s_T in Q_T's metric. With the
+/// centre at s_T it is `λ_max`, ≤ 1 iff `Q(T) ⪯ Q_T`; the centre misses s_T
+/// when it drifts from the plan.
+pub fn terminal_ratio(tube: &Tube, terminal: &[f64], target: &[Option<f64>]) -> f64 {
+    let (offset, shape) = terminal_parts(tube, terminal, target);
+    (offset + shape.max(0.0).sqrt()).powi(2)
+}
+
+/// `(√(dᵀQ_T⁻¹d), λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2}))` of [`terminal_ratio`].
+fn terminal_parts(tube: &Tube, terminal: &[f64], target: &[Option<f64>]) -> (f64, f64) {
+    let q = tube.q.last().expect("a sample");
+    let n = q.len();
+    let d = (q.iter().zip(target)).map(|(&qi, t)| t.map_or(0.0, |t| qi - t));
+    let d = nalgebra::DVector::from_iterator(n, d);
+    let offset = match nalgebra::DMatrix::from_row_slice(n, n, terminal).cholesky() {
+        Some(c) => d.dot(&c.solve(&d)).max(0.0).sqrt(),
+        None => f64::INFINITY,
+    };
+    (
+        offset,
+        containment(terminal, tube.shape.last().expect("a sample"), 0.0),
+    )
+}
+
+/// The components whose terminal semi-axis exceeds Q_T's and the centre's
+/// offset from s_T, for messages.
+fn terminal_excess(tube: &Tube, terminal: &[f64], target: &[Option<f64>]) -> String {
     let q = tube.shape.last().expect("a sample");
-    let over: Vec<String> = (0..n)
+    let n = tube.q[0].len();
+    let mut over: Vec<String> = (0..n)
         .filter(|&i| q[i * n + i] > terminal[i * n + i])
         .map(|i| {
             format!(
@@ -554,9 +619,26 @@ fn terminal_excess(tube: &Tube, terminal: &[f64], n: usize) -> String {
             )
         })
         .collect();
+    let (offset, _) = terminal_parts(tube, terminal, target);
+    if offset > 1e-3 {
+        let centre = tube.q.last().expect("a sample");
+        let far: Vec<String> = (0..n)
+            .filter_map(|i| target[i].map(|t| (i, centre[i] - t)))
+            .filter(|&(i, d)| d.abs() > 0.1 * terminal[i * n + i].sqrt())
+            .map(|(i, d)| format!("s{} {d:+.3}", i + 1))
+            .collect();
+        let far = if far.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", far.join(", "))
+        };
+        over.push(format!(
+            "its centre is {offset:.3} of Q_T's radius from s_T{far}, drifted from the plan"
+        ));
+    }
     if over.is_empty() {
         "every diagonal entry fits; the excess is off the diagonal".into()
     } else {
-        over.join(", ")
+        over.join("; ")
     }
 }

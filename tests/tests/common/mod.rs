@@ -34,6 +34,14 @@ pub fn disturbance(r: &mut ChaCha8Rng) -> [f64; 3] {
     [0, 1, 2].map(|_| r.random_range(-0.5..0.5))
 }
 
+/// The diagonal matrix of `v`, row-major.
+pub fn diag(v: &[f64]) -> Vec<f64> {
+    let n = v.len();
+    (0..n * n)
+        .map(|k| if k % (n + 1) == 0 { v[k / n] } else { 0.0 })
+        .collect()
+}
+
 /// `|a − b| ≤ tol · max(1, |a|, |b|)`: relative, absolute near zero.
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
