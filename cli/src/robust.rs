@@ -138,7 +138,7 @@ fn solve<M: Model + Sync>(
     } else {
         eprintln!(
             "{:>4}  {:>10}  {:>5}  {:>11}  {:>9}  {:>8}",
-            "iter", "T", "sqp", "check", "Q(T)/Q_T", "seconds"
+            "iter", "T", "sqp", "check", "terminal", "seconds"
         );
         if let Some(path) = &args.guess {
             eprintln!("from {} …", path.display());
@@ -546,7 +546,7 @@ fn refined<M: Model + Sync>(
     };
     let outer_log = |it: &OmegaIteration| match &it.verdict {
         Some(v) => eprintln!(
-            "outer {}: T {:.6} after {} SQP iterations; on its own tube: check {:.3e}, Q(T)/Q_T {:.3}, containment {:.3}",
+            "outer {}: T {:.6} after {} SQP iterations; on its own tube: check {:.3e}, terminal {:.3}, containment {:.3}",
             it.iteration, it.time, it.sqp_iterations, v.check, v.terminal, v.containment
         ),
         None => eprintln!(

@@ -179,7 +179,10 @@ fn a_file_that_includes_itself_is_an_error() {
         error.starts_with("b.vitrum:2:9: error: `a.vitrum` includes itself"),
         "{error}"
     );
-    assert!(error.contains("`a.vitrum` → `b.vitrum`"), "{error}");
+    assert!(
+        error.contains("`a.vitrum` → `b.vitrum` → `a.vitrum`"),
+        "{error}"
+    );
 }
 
 #[test]

@@ -42,8 +42,8 @@ pub struct BuiltIn {
     pub name: &'static str,
     /// The spec file's name in this crate (`youbot_glass.vitrum`).
     pub spec_file: &'static str,
-    /// Where the spec file is (for compiling it again, with the files it
-    /// includes, at run time).
+    /// Where the spec file is in the source tree this crate was built from
+    /// (for compiling it again, with the files it includes, in tests there).
     pub spec_path: &'static str,
     /// The scenario file's name in this crate (`youbot_glass.toml`).
     pub scenario_file: &'static str,

@@ -18,7 +18,7 @@ use vitrum::tube::lqr::LqrWeights;
 use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 vitrum::model! {
-    /// An inverted pendulum: φ̈ = a sin φ + u, u̇ = v, w on φ̇.
+    /// An inverted pendulum: φ̇ = ω + w, ω̇ = a sin φ + u, u̇ = v.
     model Pendulum {
         states x[2];
         inputs torque[1];

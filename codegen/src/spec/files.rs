@@ -169,6 +169,10 @@ impl SpecFiles {
                     from[from.iter().position(|&i| i == cycle).expect("on the stack")..]
                         .iter()
                         .map(|&i| format!("`{}`", self.files[i].shown.display()))
+                        .chain(std::iter::once(format!(
+                            "`{}`",
+                            self.files[cycle].shown.display()
+                        )))
                         .collect::<Vec<_>>()
                         .join(" → ")
                 );

@@ -189,7 +189,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
                 why = Some((
                     status,
                     format!(
-                        "its law fails on its own tube: check {:.2e}, Q(T)/Q_T {:.3}, containment {:.3}",
+                        "its law fails on its own tube: check {:.2e}, terminal {:.3}, containment {:.3}",
                         verdict.check, verdict.terminal, verdict.containment
                     ),
                 ));

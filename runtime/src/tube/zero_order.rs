@@ -230,9 +230,17 @@ pub(super) fn solve_checked<M: Model>(
         log(&entry);
         iterations.push(entry);
         if !terminal.is_finite() || terminal > 1.0 {
+            let (offset, _) = terminal_parts(&tube, &settings.terminal, &spec.target);
+            // The centre more than half Q_T's radius from s_T: the drift is
+            // the cause, not the tube's size.
+            let remedy = if offset > 0.5 {
+                "the tube's centre drifts from the plan: integrate the plan more finely \
+                 (steps_per_interval)"
+            } else {
+                "Q_T is out of reach of this feedback"
+            };
             let message = format!(
-                "the tube ends outside E(s_T, Q_T): {terminal:.3} > 1 ({}); Q_T is out of reach \
-                 of this feedback",
+                "the tube ends outside E(s_T, Q_T): {terminal:.3} > 1 ({}); {remedy}",
                 terminal_excess(&tube, &settings.terminal, &spec.target)
             );
             return end(
@@ -577,7 +585,8 @@ fn widened_by_drift<M: Model>(model: &M, b: &Backoffs, q: &[Vec<f64>], s: &[Vec<
 
 /// Whether the tube ends inside `E(s_T, Q_T)`, as
 /// `(√(dᵀQ_T⁻¹d) + √λ_max(Q_T^{-1/2} Q(T) Q_T^{-1/2}))²` with `d = q(T) − s_T`
-/// on the target's fixed entries: ≤ 1 implies `E(q(T), Q(T)) ⊆ E(s_T, Q_T)`,
+/// on the target's fixed entries (a free entry is taken where the centre
+/// ends): ≤ 1 implies `E(q(T), Q(T)) ⊆ E(s_T, Q_T)`,
 /// since a point `q + Q^{1/2}u` with `|u| ≤ 1` is at most
 /// `|Q_T^{-1/2}d| + |Q_T^{-1/2}Q^{1/2}u|` from s_T in Q_T's metric. With the
 /// centre at s_T it is `λ_max`, ≤ 1 iff `Q(T) ⪯ Q_T`; the centre misses s_T
@@ -606,15 +615,15 @@ fn terminal_parts(tube: &Tube, terminal: &[f64], target: &[Option<f64>]) -> (f64
 /// The components whose terminal semi-axis exceeds Q_T's and the centre's
 /// offset from s_T, for messages.
 fn terminal_excess(tube: &Tube, terminal: &[f64], target: &[Option<f64>]) -> String {
-    let q = tube.shape.last().expect("a sample");
+    let shape = tube.shape.last().expect("a sample");
     let n = tube.q[0].len();
     let mut over: Vec<String> = (0..n)
-        .filter(|&i| q[i * n + i] > terminal[i * n + i])
+        .filter(|&i| shape[i * n + i] > terminal[i * n + i])
         .map(|i| {
             format!(
                 "s{}: √Q(T) = {:.3} > √Q_T = {:.3}",
                 i + 1,
-                q[i * n + i].sqrt(),
+                shape[i * n + i].sqrt(),
                 terminal[i * n + i].sqrt()
             )
         })
