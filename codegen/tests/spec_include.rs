@@ -116,6 +116,31 @@ fn an_included_path_is_relative_to_the_file_that_includes_it() {
 }
 
 #[test]
+fn a_file_included_by_two_parts_comes_in_once() {
+    let dir = write(&[
+        (
+            "arm.vitrum",
+            "model Arm { include \"mechanics.vitrum\"; include \"limit.vitrum\"; }",
+        ),
+        ("mechanics.vitrum", "include \"parts/arm.vitrum\";"),
+        (
+            "limit.vitrum",
+            &format!("include \"parts/arm.vitrum\";\n{LIMIT}"),
+        ),
+        ("parts/arm.vitrum", ARM),
+    ]);
+    let c = compile(dir.path(), "arm.vitrum").unwrap_or_else(|e| panic!("{e}"));
+    let one_file = compile_str(&format!(
+        "model Arm {{ {} {} }}",
+        ARM.replace("//!", "//"),
+        LIMIT
+    ))
+    .expect("the spec as one file compiles");
+    assert_same_model(&c, &one_file);
+    assert_eq!(c.files.len(), 4);
+}
+
+#[test]
 fn an_error_in_an_included_file_is_shown_in_that_file() {
     let bad_limit = LIMIT.replace("link.position[2]", "link.place[2]");
     let dir = write(&[
@@ -181,6 +206,26 @@ fn a_file_that_includes_itself_is_an_error() {
     );
     assert!(
         error.contains("`a.vitrum` → `b.vitrum` → `a.vitrum`"),
+        "{error}"
+    );
+}
+
+#[test]
+fn a_file_that_includes_the_spec_is_an_error() {
+    let dir = write(&[
+        (
+            "arm.vitrum",
+            "model Arm {\n    include \"parts.vitrum\";\n}\n",
+        ),
+        ("parts.vitrum", "include \"arm.vitrum\";\n"),
+    ]);
+    let error = compile(dir.path(), "arm.vitrum").unwrap_err();
+    assert!(
+        error.starts_with("parts.vitrum:1:9: error: `arm.vitrum` includes itself"),
+        "{error}"
+    );
+    assert!(
+        error.contains("`arm.vitrum` → `parts.vitrum` → `arm.vitrum`"),
         "{error}"
     );
 }

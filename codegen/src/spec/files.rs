@@ -179,6 +179,11 @@ impl SpecFiles {
                 diags.error(lit.span(), message);
                 continue;
             }
+            // Two parts may both include a common one (a diamond): its items
+            // come in once, where it is first included.
+            if self.files.iter().any(|f| same(&f.path, &path)) {
+                continue;
+            }
             let Some((tokens, index)) = self.read(&path, shown, lit.span(), diags) else {
                 continue;
             };
@@ -195,8 +200,9 @@ impl SpecFiles {
 
 /// Reads the spec file at `path` (named `shown` in errors) and splices into
 /// it the items of every file it includes, recursively. An included path is
-/// relative to the directory of the file that includes it; a file that
-/// includes itself, directly or not, is an error.
+/// relative to the directory of the file that includes it; a file already
+/// included is not included again; a file that includes itself, directly or
+/// not, is an error.
 pub fn parse_file(path: &Path, shown: &str) -> Result<(Spec, SpecFiles), SpecErrors> {
     let mut files = SpecFiles {
         shown: shown.to_owned(),
