@@ -38,6 +38,12 @@ fn compile(dir: &Path, root: &str) -> Result<Compiled, String> {
     compile_file(&dir.join(root), root).map_err(|e| e.to_string())
 }
 
+/// The arm with its limit, written as one spec.
+fn one_file() -> Compiled {
+    let src = format!("model Arm {{ {} {} }}", ARM.replace("//!", "//"), LIMIT);
+    compile_str(&src).expect("the spec as one file compiles")
+}
+
 /// Every function of two compiled specs, at the same inputs: equal.
 fn assert_same_model(a: &Compiled, b: &Compiled) {
     assert_eq!(a.model.params, b.model.params);
@@ -67,13 +73,7 @@ fn included_items_make_the_model_of_one_file() {
         ("limit.vitrum", LIMIT),
     ]);
     let included = compile(dir.path(), "arm.vitrum").unwrap_or_else(|e| panic!("{e}"));
-    let one_file = compile_str(&format!(
-        "model Arm {{ {} {} }}",
-        ARM.replace("//!", "//"),
-        LIMIT
-    ))
-    .expect("the spec as one file compiles");
-    assert_same_model(&included, &one_file);
+    assert_same_model(&included, &one_file());
     assert_eq!(included.model.constraints.len(), 1);
     let files: Vec<_> = included
         .files
@@ -130,13 +130,7 @@ fn a_file_included_by_two_parts_comes_in_once() {
         ("parts/arm.vitrum", ARM),
     ]);
     let c = compile(dir.path(), "arm.vitrum").unwrap_or_else(|e| panic!("{e}"));
-    let one_file = compile_str(&format!(
-        "model Arm {{ {} {} }}",
-        ARM.replace("//!", "//"),
-        LIMIT
-    ))
-    .expect("the spec as one file compiles");
-    assert_same_model(&c, &one_file);
+    assert_same_model(&c, &one_file());
     assert_eq!(c.files.len(), 4);
 }
 
