@@ -137,9 +137,9 @@ use vitrum_models::YoubotGlass as M;
 
 /// Calls every function of `Model` on `S` and folds the outputs into `acc`.
 fn all<S: Scalar>(m: &M, x: f64, acc: &mut Vec<S>) {
-    let (ns, nw) = (M::NS, M::NW);
+    let (ns, nw) = (m.ns(), m.nw());
     let nz = ns + nw;
-    let (np, nm, nl) = (M::CONSTRAINTS.len(), M::MEASURES.len(), 6 * M::PAYLOADS.len());
+    let (np, nm, nl) = (m.piece_names().len(), m.measure_names().len(), 6 * m.payload_names().len());
     let s: Vec<S> = (0..ns).map(|i| S::from_f64(x * i as f64)).collect();
     let w: Vec<S> = (0..nw).map(|i| S::from_f64(x + i as f64)).collect();
     let r = [S::from_f64(x); 3];
@@ -151,9 +151,9 @@ fn all<S: Scalar>(m: &M, x: f64, acc: &mut Vec<S>) {
     out(ns, &|o| m.dynamics(&s, &w, o));
     out(ns * ns, &|o| m.jac_s(&s, &w, o));
     out(ns * nw, &|o| m.jac_w(&s, &w, o));
-    out(M::HESSIAN_ROWS.len() * nz * nz, &|o| m.hessians(&s, &w, o));
-    out(M::NQ * M::NQ, &|o| m.mass_matrix(&s, &w, o));
-    out(M::NQ, &|o| m.bias(&s, &w, o));
+    out(m.hessian_rows().len() * nz * nz, &|o| m.hessians(&s, &w, o));
+    out(m.nq() * m.nq(), &|o| m.mass_matrix(&s, &w, o));
+    out(m.nq(), &|o| m.bias(&s, &w, o));
     out(2, &|o| m.energy(&s, &w, o));
     out(np, &|o| m.constraints(&s, &w, o));
     out(np * ns, &|o| m.constraint_jac(&s, &w, o));
@@ -167,7 +167,7 @@ fn all<S: Scalar>(m: &M, x: f64, acc: &mut Vec<S>) {
 fn main() {
     let m = M::default();
     let x: f64 = std::env::args().count() as f64 * 0.1;
-    println!("{} {}", M::NAME, M::NS);
+    println!("{} {}", m.name(), m.ns());
 EOF
     for s in $1; do
         echo "    let mut acc: Vec<$s> = Vec::new();"

@@ -1,6 +1,6 @@
 //! `vitrum eval`: a model's functions at one state, as one JSON object.
 
-use crate::view::{ModelView, compile_file};
+use crate::view::{self, ModelView};
 use clap::Args;
 use serde_json::{Map, Value, json};
 use std::path::PathBuf;
@@ -44,8 +44,8 @@ fn finite(text: &str) -> Result<f64, String> {
 /// Runs `vitrum eval`.
 pub fn run(args: &EvalArgs) -> Result<(), String> {
     let view = match (&args.model, &args.spec) {
-        (_, Some(path)) => ModelView::Spec(Box::new(compile_file(path)?)),
-        (Some(name), None) => ModelView::built_in(name)?,
+        (_, Some(path)) => view::spec(path)?,
+        (Some(name), None) => view::built_in(name)?,
         (None, None) => {
             return Err("name a built-in model (e.g. `youbot-glass`) or pass `--spec FILE`".into());
         }

@@ -9,11 +9,11 @@ use vitrum_models::WithModel;
 
 /// One built-in model's line.
 struct Line {
-    spec: &'static str,
+    spec: String,
     states: usize,
     inputs: usize,
     disturbances: usize,
-    pieces: &'static [&'static str],
+    pieces: Vec<String>,
 }
 
 /// The registry's visitor that describes the model it is given.
@@ -21,13 +21,13 @@ struct Describe;
 
 impl WithModel for Describe {
     type Output = Line;
-    fn run<M: Model + Clone + 'static>(self, _model: M) -> Line {
+    fn run<M: Model + Clone + 'static>(self, model: M) -> Line {
         Line {
-            spec: M::NAME,
-            states: M::NS,
-            inputs: M::NQ,
-            disturbances: M::NW,
-            pieces: M::CONSTRAINTS,
+            spec: model.name().to_owned(),
+            states: model.ns(),
+            inputs: model.nq(),
+            disturbances: model.nw(),
+            pieces: model.piece_names().iter().map(|p| p.to_string()).collect(),
         }
     }
 }

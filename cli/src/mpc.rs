@@ -30,7 +30,7 @@ pub struct MpcArgs {
 
 /// Runs `vitrum mpc` until stdin ends.
 pub fn run(args: &MpcArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, None, args)
 }
 
 impl ScenarioCommand for MpcArgs {

@@ -4,7 +4,7 @@
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name, tidy, write};
-use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, model_label, run_on_its_model};
 use crate::starts::{chosen, parse_starts, print_starts, starts_json};
 use clap::Args;
 use serde_json::{Map, Value, json};
@@ -27,6 +27,11 @@ pub struct NominalArgs {
     /// The scenario file (TOML); default: the built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
+    /// Solve on the model of this spec file instead of the built-in one the
+    /// scenario names: read at run time and interpreted, nothing compiled
+    /// (slower; for trying out a model while writing it).
+    #[arg(long, value_name = "FILE")]
+    spec: Option<PathBuf>,
     /// Drop the strain constraints (`path_constraints = off`: the θ, θ̇, u
     /// bounds then hold at the nodes only).
     #[arg(long)]
@@ -72,18 +77,26 @@ struct GuessNodes {
 
 /// Reads a warm start for `spec` from a `nominal.json`; errors name the file
 /// and the field.
-fn read_guess<M: Model>(path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
+fn read_guess<M: Model>(model: &M, path: &Path, spec: &OcpSpec) -> Result<Guess, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
     let file: GuessFile =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    Guess::new(spec, M::NS, M::NQ, file.nodes.s, file.nodes.v, file.time)
-        .map_err(|e| format!("{}: {e}", path.display()))
+    Guess::new(
+        spec,
+        model.ns(),
+        model.nq(),
+        file.nodes.s,
+        file.nodes.v,
+        file.time,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Runs `vitrum nominal`.
 pub fn run(args: &NominalArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    run_on_its_model(&scenario, args.spec.as_deref(), args)
 }
 
 impl ScenarioCommand for NominalArgs {
@@ -99,7 +112,7 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
         spec.path_constraints = PathConstraints::Off;
     }
     let guess = match &args.guess {
-        Some(path) => Some(read_guess::<M>(path, &spec)?),
+        Some(path) => Some(read_guess(&model, path, &spec)?),
         None => None,
     };
     let listed = scenario.transcription.starts.as_deref();
@@ -111,7 +124,7 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
         "vitrum nominal: {} ({source}), N = {} intervals × {} RK4 steps, path constraints: {}",
-        scenario.model,
+        model_label(scenario, args.spec.as_deref()),
         spec.intervals,
         spec.steps_per_interval,
         constraints_name(spec.path_constraints),
@@ -142,18 +155,18 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
     let solution = &result.best;
 
     let fine_steps = spec.steps_per_interval * SUBSTEPS;
-    let report = report_json::<M>(&result, solve_seconds);
+    let report = report_json(&model, &result, solve_seconds);
     let json_path = args.out.join("nominal.json");
     let json_text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write(&json_path, &(json_text + "\n"))?;
     let csv_path = args.out.join("nominal_trajectory.csv");
-    write(&csv_path, &trajectory_csv::<M>(solution, fine_steps))?;
+    write(&csv_path, &trajectory_csv(&model, solution, fine_steps))?;
     let mut written = vec![json_path, csv_path];
     for (stem, figure) in figures_of(&model, solution) {
         written.extend(figures::render(&figure, &args.out, stem)?);
     }
 
-    print_summary::<M>(&result, solve_seconds, &written);
+    print_summary(&model, &result, solve_seconds, &written);
     Ok(())
 }
 
@@ -186,13 +199,13 @@ fn progress(log: &IterationLog) {
     );
 }
 
-fn measure_index<M: Model>(name: &str) -> Option<usize> {
-    M::MEASURES.iter().position(|m| *m == name)
+fn measure_index<M: Model>(model: &M, name: &str) -> Option<usize> {
+    model.measure_names().iter().position(|m| *m == name)
 }
 
 /// The strength τ: the bound of σx (`None` for a model without σx).
-fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
-    let k = measure_index::<M>("sigma_x")?;
+fn tau<M: Model>(model: &M, solution: &NominalSolution) -> Option<f64> {
+    let k = measure_index(model, "sigma_x")?;
     solution.bounds.get(k).copied()
 }
 
@@ -214,7 +227,7 @@ fn tau<M: Model>(solution: &NominalSolution) -> Option<f64> {
 ///
 /// with `violation = max(0, max − hi, lo − min)`. v is piecewise constant:
 /// its bounds hold wherever they hold at the nodes, so it has no entry.
-fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
+fn report_json<M: Model>(model: &M, result: &MultiStart, solve_seconds: f64) -> Value {
     let solution = &result.best;
     let mut out = Map::new();
     out.insert("status".into(), json!(status_name(solution.status)));
@@ -227,10 +240,10 @@ fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
     out.insert("kkt_residual".into(), json!(solution.kkt_residual));
     out.insert("max_defect".into(), json!(solution.max_defect));
     let between = &solution.between_nodes;
-    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+    for (name, e) in model.measure_names().iter().zip(&between.measures) {
         out.insert(format!("max_{name}"), json!(e.max));
     }
-    out.insert("tau".into(), json!(tau::<M>(solution)));
+    out.insert("tau".into(), json!(tau(model, solution)));
     out.insert(
         "max_violation_between_nodes".into(),
         json!(solution.max_violation_between_nodes),
@@ -244,9 +257,9 @@ fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
     kinds.insert("theta".into(), json!(ranges(&between.theta)));
     kinds.insert("theta_dot".into(), json!(ranges(&between.theta_dot)));
     kinds.insert("u".into(), json!(ranges(&between.u)));
-    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+    for (name, e) in model.measure_names().iter().zip(&between.measures) {
         kinds.insert(
-            (*name).into(),
+            name.to_string(),
             json!({"max": e.max, "bound": e.hi, "violation": e.violation()}),
         );
     }
@@ -262,28 +275,28 @@ fn report_json<M: Model>(result: &MultiStart, solve_seconds: f64) -> Value {
 
 /// The CSV header: t, θ, θ̇, u, v (the interval's control) and the measures;
 /// explicit dynamics: t, x, u, v and the measures.
-fn csv_header<M: Model>() -> String {
+fn csv_header<M: Model>(model: &M) -> String {
     let mut columns = vec!["t".to_owned()];
-    let [theta, theta_dot, u] = vitrum::state_parts::<M>().map(|r| r.len());
-    let theta_name = if M::MECHANICAL { "theta" } else { "x" };
+    let [theta, theta_dot, u] = vitrum::state_parts(model).map(|r| r.len());
+    let theta_name = if model.mechanical() { "theta" } else { "x" };
     for (part, n) in [
         (theta_name, theta),
         ("theta_dot", theta_dot),
         ("u", u),
-        ("v", M::NQ),
+        ("v", model.nq()),
     ] {
         columns.extend((1..=n).map(|i| format!("{part}{i}")));
     }
-    columns.extend(M::MEASURES.iter().map(|m| m.to_string()));
+    columns.extend(model.measure_names().iter().map(|m| m.to_string()));
     columns.join(",")
 }
 
 /// The fine trajectory as CSV; `fine_steps` RK4 steps per interval.
-fn trajectory_csv<M: Model>(solution: &NominalSolution, fine_steps: usize) -> String {
+fn trajectory_csv<M: Model>(model: &M, solution: &NominalSolution, fine_steps: usize) -> String {
     let fine = &solution.fine;
-    let mut text = csv_header::<M>();
+    let mut text = csv_header(model);
     text.push('\n');
-    let zero = vec![0.0; M::NQ];
+    let zero = vec![0.0; model.nq()];
     for (i, ((t, s), m)) in fine.t.iter().zip(&fine.s).zip(&fine.measures).enumerate() {
         // Sample i > 0 ends a step of interval (i − 1) / fine_steps.
         let interval = i.saturating_sub(1) / fine_steps.max(1);
@@ -307,7 +320,7 @@ pub(crate) fn figures_of<M: Model>(
     model: &M,
     solution: &NominalSolution,
 ) -> Vec<(&'static str, Figure)> {
-    let parts = vitrum::state_parts::<M>();
+    let parts = vitrum::state_parts(model);
     let fine = &solution.fine;
     let between = &solution.between_nodes;
     let nodes = || solution.node_t.iter().zip(&solution.node_s);
@@ -332,7 +345,7 @@ pub(crate) fn figures_of<M: Model>(
             marker_label: Some("shooting nodes".into()),
             bundles: Vec::new(),
         };
-    let (theta, torque) = if M::MECHANICAL {
+    let (theta, torque) = if model.mechanical() {
         let theta = state("Joint angles θ(t)", "θ (rad)", "θ", 0, &between.theta);
         (
             theta,
@@ -355,17 +368,18 @@ pub(crate) fn figures_of<M: Model>(
     // Strains in kPa when the bounds are of that size (σ in Pa).
     let large = solution.bounds.iter().any(|b| b.abs() >= 1e3);
     let (scale, unit) = if large { (1e-3, " kPa") } else { (1.0, "") };
-    let w0 = vec![0.0; M::NW];
+    let w0 = vec![0.0; model.nw()];
     let node_measures: Vec<Vec<f64>> = solution
         .node_s
         .iter()
         .map(|s| {
-            let mut m = vec![0.0; M::MEASURES.len()];
+            let mut m = vec![0.0; model.measure_names().len()];
             model.measures(s, &w0, &mut m);
             m
         })
         .collect();
-    let series = M::MEASURES
+    let series = model
+        .measure_names()
         .iter()
         .enumerate()
         .map(|(k, name)| Series {
@@ -389,11 +403,11 @@ pub(crate) fn figures_of<M: Model>(
         if levels.iter().any(|l| l.y == scale * bound) {
             continue;
         }
-        let strength = M::MEASURES[k].starts_with("sigma_");
+        let strength = model.measure_names()[k].starts_with("sigma_");
         let symbol = if strength {
             "τ".to_owned()
         } else {
-            format!("bound of {}", pretty(M::MEASURES[k]))
+            format!("bound of {}", pretty(&model.measure_names()[k]))
         };
         levels.push(Level {
             name: format!("{symbol} = {}{unit}", short(scale * bound)),
@@ -401,7 +415,7 @@ pub(crate) fn figures_of<M: Model>(
             series: None,
         });
     }
-    let names: Vec<String> = M::MEASURES.iter().map(|m| pretty(m)).collect();
+    let names: Vec<String> = model.measure_names().iter().map(|m| pretty(m)).collect();
     let strain = Figure {
         caption: format!(
             "{} against {}",
@@ -452,7 +466,12 @@ fn bound_levels(symbol: &str, bounds: &[Excursion]) -> Vec<Level> {
 }
 
 /// The short summary on stdout.
-fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[PathBuf]) {
+fn print_summary<M: Model>(
+    model: &M,
+    result: &MultiStart,
+    solve_seconds: f64,
+    written: &[PathBuf],
+) {
     let solution = &result.best;
     let status = status_name(solution.status);
     if solution.message.is_empty() {
@@ -474,7 +493,7 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
         solution.time, solution.iterations, solution.kkt_residual, solution.max_defect
     );
     let between = &solution.between_nodes;
-    let maxima: Vec<String> = (M::MEASURES.iter().zip(&between.measures))
+    let maxima: Vec<String> = (model.measure_names().iter().zip(&between.measures))
         .zip(&solution.bounds)
         .map(|((name, e), bound)| {
             format!(
@@ -488,7 +507,7 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
     if !maxima.is_empty() {
         println!("{}", maxima.join(", "));
     }
-    println!("violation between nodes: {}", violations::<M>(solution));
+    println!("violation between nodes: {}", violations(model, solution));
     let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     println!("wrote {}", files.join(", "));
 }
@@ -496,7 +515,7 @@ fn print_summary<M: Model>(result: &MultiStart, solve_seconds: f64, written: &[P
 /// The largest between-node violation of each kind of path constraint, with
 /// the coordinate that reaches it: `θ 0.1608 rad (θ3), u 0 N·m, σx 8944, σy 0`
 /// (θ̇ only where bounded); explicit dynamics: `x 0, u 0` (no units).
-fn violations<M: Model>(solution: &NominalSolution) -> String {
+fn violations<M: Model>(model: &M, solution: &NominalSolution) -> String {
     let between = &solution.between_nodes;
     let worst = |symbol: &str, unit: &str, es: &[Excursion]| {
         let (i, v) =
@@ -510,7 +529,7 @@ fn violations<M: Model>(solution: &NominalSolution) -> String {
         };
         format!("{symbol} {}{unit}{at}", short(v))
     };
-    let ((theta, theta_unit), u_unit) = match M::MECHANICAL {
+    let ((theta, theta_unit), u_unit) = match model.mechanical() {
         true => (("θ", " rad"), " N·m"),
         false => (("x", ""), ""),
     };
@@ -523,7 +542,7 @@ fn violations<M: Model>(solution: &NominalSolution) -> String {
         parts.push(worst("θ̇", " rad/s", &between.theta_dot));
     }
     parts.push(worst("u", u_unit, &between.u));
-    for (name, e) in M::MEASURES.iter().zip(&between.measures) {
+    for (name, e) in model.measure_names().iter().zip(&between.measures) {
         parts.push(format!("{} {}", pretty(name), short(e.violation())));
     }
     parts.join(", ")

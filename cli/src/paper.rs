@@ -62,8 +62,8 @@ pub struct Campaign {
 pub struct CaseStudy<'a> {
     /// The scenario's file, if not the built-in one.
     pub source: Option<&'a str>,
-    /// The model's measures (`M::MEASURES`).
-    pub measure_names: &'a [&'static str],
+    /// The model's measures ([`vitrum::Model::measure_names`]).
+    pub measure_names: &'a [vitrum::Name],
     /// The nominal optimum.
     pub nominal: &'a NominalSolution,
     /// The robust tube (zero-order scheme).
@@ -76,7 +76,7 @@ pub struct CaseStudy<'a> {
 
 /// Runs `vitrum paper`.
 pub fn run(args: &PaperArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, None, args)
 }
 
 impl ScenarioCommand for PaperArgs {
@@ -146,7 +146,7 @@ fn paper<M: Model + Sync>(
     }
     let study = CaseStudy {
         source: scenario.source_path(),
-        measure_names: M::MEASURES,
+        measure_names: model.measure_names(),
         nominal: &nominal,
         tube: &tube,
         campaigns: &campaigns,
@@ -256,12 +256,12 @@ fn paper_figures<M: Model>(
 ) -> Vec<(&'static str, Figure)> {
     let mut out = Vec::new();
     let strains = |runs: &[Run], name: &str, series: &dyn Fn(usize) -> usize| -> Vec<Bundle> {
-        (0..M::MEASURES.len())
+        (0..model.measure_names().len())
             .map(|k| Bundle {
                 name: format!(
                     "{name}, {} runs ({})",
                     runs.len(),
-                    crate::report::pretty(M::MEASURES[k])
+                    crate::report::pretty(&model.measure_names()[k])
                 ),
                 series: series(k),
                 curves: runs.iter().map(|r| measure_curve(model, r, k)).collect(),
@@ -313,14 +313,14 @@ fn fig2<M: Model>(model: &M, run: &Run) -> PoseFigure {
 /// The model at state s as drawn: from the origin through every body's
 /// centre of gravity, and the edges of every box payload.
 fn pose<M: Model>(model: &M, t: f64, s: &[f64]) -> Pose {
-    let mut p = vec![0.0; 3 * M::POINTS];
-    model.points(s, &vec![0.0; M::NW], &mut p);
+    let mut p = vec![0.0; 3 * model.n_points()];
+    model.points(s, &vec![0.0; model.nw()], &mut p);
     let at = |k: usize| [p[3 * k], p[3 * k + 1], p[3 * k + 2]];
-    let centres = M::POINTS - 8 * M::PAYLOADS.len();
+    let centres = model.n_points() - 8 * model.payload_names().len();
     let mut chain = vec![[0.0; 3]];
     chain.extend((0..centres).map(at));
     // Corner 4a + 2b + c of a box; an edge joins corners one bit apart.
-    let edges = (0..M::PAYLOADS.len())
+    let edges = (0..model.payload_names().len())
         .flat_map(|b| {
             let corner = move |i: usize| at(centres + 8 * b + i);
             (0..8usize).flat_map(move |i| {
@@ -341,15 +341,15 @@ fn pose<M: Model>(model: &M, t: f64, s: &[f64]) -> Pose {
 /// Measure k of a recorded run against time, in kPa when its bound is of
 /// that size (as the figures of the plans).
 fn measure_curve<M: Model>(model: &M, run: &Run, k: usize) -> Vec<(f64, f64)> {
-    let w0 = vec![0.0; M::NW];
-    let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.measure_bounds(&vec![0.0; M::NS], &w0, &mut bounds);
+    let w0 = vec![0.0; model.nw()];
+    let mut bounds = vec![0.0; model.measure_names().len()];
+    model.measure_bounds(&vec![0.0; model.ns()], &w0, &mut bounds);
     let scale = if bounds.iter().any(|b| b.abs() >= 1e3) {
         1e-3
     } else {
         1.0
     };
-    let mut m = vec![0.0; M::MEASURES.len()];
+    let mut m = vec![0.0; model.measure_names().len()];
     run.trajectory
         .iter()
         .map(|(t, s)| {

@@ -128,7 +128,7 @@ fn markdown(study: &CaseStudy) -> String {
     .unwrap();
     let peak = |k: usize| study.nominal.between_nodes.measures[k].max * 1e-3;
     let peaks: Vec<String> = (0..study.nominal.between_nodes.measures.len())
-        .map(|k| format!("{} {:.1} kPa", pretty(study.measure_names[k]), peak(k)))
+        .map(|k| format!("{} {:.1} kPa", pretty(&study.measure_names[k]), peak(k)))
         .collect();
     writeln!(
         out,

@@ -5,7 +5,7 @@
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
 use crate::robust_guess::read_start;
-use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
+use crate::scenario_file::{ScenarioCommand, load_scenario, model_label, run_on_its_model};
 use crate::simulate::{summary_json, with_progress};
 use crate::starts::parse_starts;
 use clap::Args;
@@ -34,6 +34,11 @@ pub struct RobustArgs {
     /// built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
+    /// Solve on the model of this spec file instead of the built-in one the
+    /// scenario names: read at run time and interpreted, nothing compiled
+    /// (slower; for trying out a model while writing it).
+    #[arg(long, value_name = "FILE")]
+    spec: Option<PathBuf>,
     /// Directory for robust.json, robust_tube.csv and the figures.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -67,7 +72,8 @@ pub struct RobustArgs {
 
 /// Runs `vitrum robust`.
 pub fn run(args: &RobustArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    run_on_its_model(&scenario, args.spec.as_deref(), args)
 }
 
 impl ScenarioCommand for RobustArgs {
@@ -85,14 +91,14 @@ fn solve<M: Model + Sync>(
         .resolve_robust(&mut model)
         .map_err(|e| e.to_string())?;
     let start = (args.guess.as_deref())
-        .map(|path| read_start::<M>(path, &spec))
+        .map(|path| read_start(&model, path, &spec))
         .transpose()?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
         "vitrum robust: {} ({source}), N = {} intervals × {} RK4 steps, zero-order scheme, bounder: {}",
-        scenario.model,
+        model_label(scenario, args.spec.as_deref()),
         spec.intervals,
         spec.steps_per_interval,
         bounder_name(&settings.bounder)
@@ -155,7 +161,7 @@ fn solve<M: Model + Sync>(
         .tube
         .as_ref()
         .map(|tube| tube_backoffs(&model, &spec, tube, &result.law));
-    let mut report = report_json::<M>(&spec, &settings, &result, t_nominal, solve_seconds);
+    let mut report = report_json(&model, &spec, &settings, &result, t_nominal, solve_seconds);
     if let Some(starts) = starts {
         report["starts"] = starts;
     }
@@ -264,13 +270,14 @@ fn progress(it: &ZeroOrderIteration, seconds: f64) {
 
 /// `robust.json` (keys in docs/robust.md).
 fn report_json<M: Model>(
+    model: &M,
     spec: &OcpSpec,
     settings: &ZeroOrderSettings,
     result: &ZeroOrder,
     t_nominal: Option<f64>,
     solve_seconds: f64,
 ) -> Value {
-    let (n, steps) = (M::NS, spec.steps_per_interval);
+    let (n, steps) = (model.ns(), spec.steps_per_interval);
     let solved = result.status == ZeroOrderStatus::Solved;
     let time = result.nominal.time;
     let rows = |m: &[f64], k: usize| -> Vec<Vec<f64>> {
@@ -334,8 +341,8 @@ fn report_json<M: Model>(
         "containment": result.tube.as_ref().map(|t| t.containment),
         "check": last.and_then(|it| it.check),
         "terminal": last.and_then(|it| it.terminal),
-        "tau": M::MEASURES.iter().position(|m| *m == "sigma_x").map(|k| result.nominal.bounds[k]),
-        "Q_w": rows(&settings.disturbance, M::NW),
+        "tau": model.measure_names().iter().position(|m| *m == "sigma_x").map(|k| result.nominal.bounds[k]),
+        "Q_w": rows(&settings.disturbance, model.nw()),
         "Q_T": rows(&settings.terminal, n),
         "epsilon": settings.initial_shape[0],
         "nodes": nodes,
@@ -345,13 +352,13 @@ fn report_json<M: Model>(
 }
 
 /// Per measure, the largest backoff of its pieces at each sample.
-fn measure_backoffs<M: Model>(b: &Backoffs) -> Vec<Vec<f64>> {
+fn measure_backoffs<M: Model>(model: &M, b: &Backoffs) -> Vec<Vec<f64>> {
     b.pieces
         .iter()
         .map(|pieces| {
-            (0..M::MEASURES.len())
+            (0..model.measure_names().len())
                 .map(|m| {
-                    (M::PIECE_MEASURES.iter().zip(pieces))
+                    (model.piece_measures().iter().zip(pieces))
                         .filter(|(k, _)| **k == m)
                         .map(|(_, v)| *v)
                         .fold(0.0, f64::max)
@@ -362,8 +369,11 @@ fn measure_backoffs<M: Model>(b: &Backoffs) -> Vec<Vec<f64>> {
 }
 
 fn measures_at<M: Model>(model: &M, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let w0 = vec![0.0; M::NW];
-    let (mut m, mut b) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
+    let w0 = vec![0.0; model.nw()];
+    let (mut m, mut b) = (
+        vec![0.0; model.measure_names().len()],
+        vec![0.0; model.measure_names().len()],
+    );
     model.measures(q, &w0, &mut m);
     model.measure_bounds(q, &w0, &mut b);
     (m, b)
@@ -372,7 +382,7 @@ fn measures_at<M: Model>(model: &M, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
 /// `robust_tube.csv`: per sample t, q, √diag Q, and per measure its value
 /// at the centre and its bound less the tube's backoff.
 fn tube_csv<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> String {
-    let n = M::NS;
+    let n = model.ns();
     let mut out = String::from("t");
     for i in 0..n {
         write!(out, ",q{i}").unwrap();
@@ -380,11 +390,11 @@ fn tube_csv<M: Model>(model: &M, tube: &Tube, b: &Backoffs) -> String {
     for i in 0..n {
         write!(out, ",semi_axis{i}").unwrap();
     }
-    for m in M::MEASURES {
+    for m in model.measure_names() {
         write!(out, ",{m},{m}_tightened_bound").unwrap();
     }
     out.push('\n');
-    let backoff = measure_backoffs::<M>(b);
+    let backoff = measure_backoffs(model, b);
     for (j, q) in tube.q.iter().enumerate() {
         write!(out, "{}", tube.t[j]).unwrap();
         for v in q {
@@ -410,8 +420,8 @@ pub(crate) fn figures_of<M: Model>(
     tube: &Tube,
     b: &Backoffs,
 ) -> Vec<(&'static str, Figure)> {
-    let n = M::NS;
-    let backoff = measure_backoffs::<M>(b);
+    let n = model.ns();
+    let backoff = measure_backoffs(model, b);
     let measures: Vec<(Vec<f64>, Vec<f64>)> =
         tube.q.iter().map(|q| measures_at(model, q)).collect();
     let band = |name: String, centre: &dyn Fn(usize) -> f64, width: &dyn Fn(usize) -> f64| {
@@ -429,7 +439,7 @@ pub(crate) fn figures_of<M: Model>(
         ]
     };
     let mut strain = Vec::new();
-    for (k, m) in M::MEASURES.iter().enumerate() {
+    for (k, m) in model.measure_names().iter().enumerate() {
         strain.extend(band(pretty(m), &|j| 1e-3 * measures[j].0[k], &|j| {
             1e-3 * backoff[j][k]
         }));
@@ -454,11 +464,11 @@ pub(crate) fn figures_of<M: Model>(
         bundles: Vec::new(),
     };
     let mut angles = Vec::new();
-    let (symbol, caption, y_label) = match M::MECHANICAL {
+    let (symbol, caption, y_label) = match model.mechanical() {
         true => ("θ", "Joint angles", "θ (rad)"),
         false => ("x", "States", "x"),
     };
-    for i in vitrum::state_parts::<M>()[0].clone() {
+    for i in vitrum::state_parts(model)[0].clone() {
         angles.extend(band(
             format!("{symbol}{}", i + 1),
             &|j| tube.q[j][i],
@@ -474,7 +484,7 @@ pub(crate) fn figures_of<M: Model>(
         marker_label: None,
         bundles: Vec::new(),
     };
-    let sigma = (!M::MEASURES.is_empty()).then_some(("robust_sigma", sigma));
+    let sigma = (!model.measure_names().is_empty()).then_some(("robust_sigma", sigma));
     sigma.into_iter().chain([("robust_theta", theta)]).collect()
 }
 

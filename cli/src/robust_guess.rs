@@ -30,7 +30,7 @@ struct Interval {
 
 /// Reads a start for `spec` from a `robust.json`; T is the last node's t.
 /// Errors name the file and the field.
-pub fn read_start<M: Model>(path: &Path, spec: &OcpSpec) -> Result<RobustGuess, String> {
+pub fn read_start<M: Model>(model: &M, path: &Path, spec: &OcpSpec) -> Result<RobustGuess, String> {
     let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
@@ -49,5 +49,5 @@ pub fn read_start<M: Model>(path: &Path, spec: &OcpSpec) -> Result<RobustGuess, 
             gain: interval.gain.concat(),
         })
         .collect();
-    RobustGuess::new(spec, (M::NS, M::NQ), centres, law, time).map_err(|e| at(&e))
+    RobustGuess::new(spec, (model.ns(), model.nq()), centres, law, time).map_err(|e| at(&e))
 }

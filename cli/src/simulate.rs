@@ -57,7 +57,7 @@ pub struct SimulateArgs {
 
 /// Runs `vitrum simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, args)
+    run_on_its_model(&load_scenario(args.scenario.as_deref())?, None, args)
 }
 
 impl ScenarioCommand for SimulateArgs {

@@ -482,6 +482,43 @@ fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
     assert!(t > 2.0 && t < 2.2, "robust T = {t}");
 }
 
+/// `--spec FILE` solves on that spec's model read at run time: the same
+/// nominal and robust optima as the built-in model compiled from it, to
+/// the bit; a spec that cannot be read, or has an error, is reported at
+/// its file and line.
+#[test]
+fn nominal_and_robust_on_a_spec_read_at_run_time_match_the_built_in() {
+    let dir = temp_dir("spec-double-integrator");
+    let out = dir.to_str().unwrap();
+    let scenario = ["--scenario", "models/double_integrator.toml", "--out", out];
+    let spec = ["--spec", "models/double_integrator.vitrum"];
+    for command in ["nominal", "robust"] {
+        let solve = |extra: &[&str]| {
+            let (ok, stdout, stderr) = vitrum(&[&[command][..], &scenario, extra].concat());
+            assert!(ok, "vitrum {command} {extra:?} failed: {stderr}");
+            assert!(stdout.contains("status: solved"), "{stdout}");
+            let file = dir.join(format!("{command}.json"));
+            let json: Value =
+                serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+            json["T"].clone()
+        };
+        assert_eq!(solve(&[]), solve(&spec), "{command}");
+    }
+
+    let missing = ["--spec", "models/no_such.vitrum"];
+    let (ok, _, stderr) = vitrum(&[&["nominal"][..], &scenario, &missing].concat());
+    assert!(!ok);
+    assert!(stderr.contains("models/no_such.vitrum"), "{stderr}");
+    let broken = dir.join("broken.vitrum");
+    let text = std::fs::read_to_string("../models/double_integrator.vitrum").unwrap();
+    std::fs::write(&broken, text.replacen("der(", "dur(", 1)).unwrap();
+    let broken = broken.to_str().unwrap();
+    let (ok, _, stderr) = vitrum(&[&["nominal"][..], &scenario, &["--spec", broken]].concat());
+    assert!(!ok);
+    assert!(stderr.contains(&format!("{broken}:")), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Bernoulli's brachistochrone (`models/brachistochrone.toml`, explicit
 /// dynamics with the path angle a rate-controlled input): from rest at the
 /// origin to (πR, 2R), R = 1 m, under g = 9.81 m/s², the curve of fastest
@@ -543,7 +580,8 @@ fn nominal_solves_every_built_in_scenario() {
                 .unwrap();
         assert_eq!(v["status"], "solved", "{scenario}: {stdout}");
         let (sizes, measures) = vitrum_models::with_model(source.name, Measures).unwrap();
-        check_between_nodes_of(&v, sizes, measures);
+        let measures: Vec<&str> = measures.iter().map(String::as_str).collect();
+        check_between_nodes_of(&v, sizes, &measures);
         let bounds = stdout.lines().find(|l| l.starts_with("max ")).unwrap_or("");
         assert_eq!(bounds.matches(" (≤ ").count(), measures.len(), "{stdout}");
         let _ = std::fs::remove_dir_all(&dir);
@@ -555,11 +593,15 @@ fn nominal_solves_every_built_in_scenario() {
 struct Measures;
 
 impl vitrum_models::WithModel for Measures {
-    type Output = ([usize; 3], &'static [&'static str]);
-    fn run<M: vitrum::Model + Clone + 'static>(self, _: M) -> Self::Output {
+    type Output = ([usize; 3], Vec<String>);
+    fn run<M: vitrum::Model + Clone + 'static>(self, model: M) -> Self::Output {
         (
-            vitrum::state_parts::<M>().map(|part| part.len()),
-            M::MEASURES,
+            vitrum::state_parts(&model).map(|part| part.len()),
+            model
+                .measure_names()
+                .iter()
+                .map(|m| m.to_string())
+                .collect(),
         )
     }
 }
@@ -902,7 +944,6 @@ fn simulate_writes_every_run_and_their_summary() {
 fn mpc_answers_each_line_and_brings_the_arm_to_its_target() {
     use std::io::{BufRead, BufReader, Write};
     use std::process::Stdio;
-    use vitrum::Model;
     use vitrum::dopri5::Dopri5;
     use vitrum_models::YoubotGlass;
     let mut child = Command::new(env!("CARGO_BIN_EXE_vitrum"))

@@ -12,6 +12,7 @@
 use crate::functions::{Function, ModelFunctions};
 use crate::graph::Node;
 use crate::model::SymbolicModel;
+use crate::tables::Tables;
 use std::fmt::Write as _;
 
 /// The runtime path generated code uses.
@@ -42,75 +43,69 @@ pub fn emit_model(model: &SymbolicModel, fns: &ModelFunctions, spec_files: &[&st
         "pub struct {name} {{\n    /// Parameters (the spec's values by default).\n    pub params: {params},\n}}\n"
     );
 
-    let (ns, nw) = (model.ns(), model.nw());
-    let names = |it: Vec<&str>| {
-        it.iter()
-            .map(|s| format!("{s:?}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let pieces = names(model.pieces().map(|p| p.name.as_str()).collect());
-    let measures = names(model.constraints.iter().map(|c| c.name.as_str()).collect());
-    let piece_measures = (model.constraints.iter().enumerate())
-        .flat_map(|(i, c)| c.pieces.iter().map(move |_| i.to_string()))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let mut first = 0;
-    let mut negations = Vec::new();
-    for c in &model.constraints {
-        for p in &c.pieces {
-            negations.push(
-                p.negation
-                    .map_or("None".to_string(), |k| format!("Some({})", first + k)),
-            );
-        }
-        first += c.pieces.len();
-    }
-    let negations = negations.join(", ");
-    let payloads = names(model.payloads.iter().map(|p| p.name.as_str()).collect());
-    let rows = fns
-        .hessian_rows
-        .iter()
-        .map(|r| r.to_string())
-        .collect::<Vec<_>>()
-        .join(", ");
+    let t = Tables::new(model, fns);
+    let (ns, nw) = (t.ns, t.nw);
+    let list = |it: &mut dyn Iterator<Item = String>| it.collect::<Vec<_>>().join(", ");
+    let names =
+        |it: &[String]| list(&mut it.iter().map(|s| format!("{RT}::Name::Borrowed({s:?})")));
+    let numbers = |it: &[usize]| list(&mut it.iter().map(usize::to_string));
+    let negations = list(&mut t.piece_negations.iter().map(|n| format!("{n:?}")));
+    let outputs =
+        list(&mut (t.functions.iter()).map(|(f, n)| format!("({RT}::Name::Borrowed({f:?}), {n})")));
+    let _ = writeln!(
+        w,
+        "impl {name} {{\n    /// Inputs u and controls v = u̇.\n    pub const NQ: usize = {};\n    \
+         /// States.\n    pub const NS: usize = {ns};\n    /// Disturbances.\n    pub const NW: usize = {nw};\n}}\n",
+        t.nq
+    );
     let _ = writeln!(w, "impl {RT}::Model for {name} {{");
     let _ = writeln!(w, "    type Params = {params};");
-    let _ = writeln!(w, "    const NAME: &'static str = {name:?};");
-    let _ = writeln!(w, "    const NQ: usize = {};", model.nq());
-    let _ = writeln!(w, "    const NS: usize = {ns};");
-    let _ = writeln!(w, "    const NW: usize = {nw};");
-    let mechanical = model.dynamics == crate::model::Dynamics::Mechanical;
-    let _ = writeln!(w, "    const MECHANICAL: bool = {mechanical};");
-    let _ = writeln!(w, "    const HESSIAN_ROWS: &'static [usize] = &[{rows}];");
-    let _ = writeln!(
+    let table = |w: &mut String, method: &str, ty: &str, value: String| {
+        let _ = writeln!(w, "    fn {method}(&self) -> {ty} {{ {value} }}");
+    };
+    let named = format!("&[{RT}::Name]");
+    table(w, "name", "&str", format!("{name:?}"));
+    table(w, "nq", "usize", t.nq.to_string());
+    table(w, "ns", "usize", ns.to_string());
+    table(w, "nw", "usize", nw.to_string());
+    table(w, "mechanical", "bool", t.mechanical.to_string());
+    table(
         w,
-        "    const CONSTRAINTS: &'static [&'static str] = &[{pieces}];"
+        "hessian_rows",
+        "&[usize]",
+        format!("&[{}]", numbers(&t.hessian_rows)),
     );
-    let _ = writeln!(
+    table(w, "piece_names", &named, format!("&[{}]", names(&t.pieces)));
+    table(
         w,
-        "    const MEASURES: &'static [&'static str] = &[{measures}];"
+        "measure_names",
+        &named,
+        format!("&[{}]", names(&t.measures)),
     );
-    let _ = writeln!(
+    table(
         w,
-        "    const PIECE_MEASURES: &'static [usize] = &[{piece_measures}];"
+        "piece_measures",
+        "&[usize]",
+        format!("&[{}]", numbers(&t.piece_measures)),
     );
-    let _ = writeln!(
+    table(
         w,
-        "    const PIECE_NEGATIONS: &'static [Option<usize>] = &[{negations}];"
+        "piece_negations",
+        "&[Option<usize>]",
+        format!("&[{negations}]"),
     );
-    let _ = writeln!(
+    table(
         w,
-        "    const PAYLOADS: &'static [&'static str] = &[{payloads}];"
+        "payload_names",
+        &named,
+        format!("&[{}]", names(&t.payloads)),
     );
-    let _ = writeln!(w, "    const POINTS: usize = {};", model.points.len() / 3);
-    let outputs = (fns.functions.iter())
-        .map(|f| format!("({:?}, {})", f.name, f.n_out()))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let _ = writeln!(
+    table(w, "n_points", "usize", t.n_points.to_string());
+    table(
         w,
-        "    const FUNCTIONS: &'static [(&'static str, usize)] = &[{outputs}];"
+        "function_outputs",
+        &format!("&[({RT}::Name, usize)]"),
+        format!("&[{outputs}]"),
     );
     let _ = writeln!(w, "    fn params(&self) -> &{params} {{ &self.params }}");
     let _ = writeln!(
@@ -199,11 +194,11 @@ fn emit_params(w: &mut String, model: &SymbolicModel, params: &str) {
     let names = model
         .params
         .iter()
-        .map(|p| format!("{:?}", p.name))
+        .map(|p| format!("{RT}::Name::Borrowed({:?})", p.name))
         .collect::<Vec<_>>()
         .join(", ");
     let _ = writeln!(w, "impl {RT}::Parameters for {params} {{");
-    let _ = writeln!(w, "    const NAMES: &'static [&'static str] = &[{names}];");
+    let _ = writeln!(w, "    fn names(&self) -> &[{RT}::Name] {{ &[{names}] }}");
     let _ = writeln!(
         w,
         "    fn get(&self, index: usize) -> f64 {{\n        match index {{"

@@ -123,7 +123,7 @@ pub fn model_functions(model: &mut SymbolicModel) -> ModelFunctions {
         ("jac_w", format!("`∂f/∂w` ({ns}×{nw}, row-major)."), jac_w, false),
         (
             "hessians",
-            format!("`∇²_z fᵢ` for the rows `i` of `HESSIAN_ROWS`, z = (s, w): {} blocks of {nz}×{nz}.", rows.len()),
+            format!("`∇²_z fᵢ` for the rows `i` of `hessian_rows()`, z = (s, w): {} blocks of {nz}×{nz}.", rows.len()),
             hess,
             false,
         ),
@@ -132,15 +132,15 @@ pub fn model_functions(model: &mut SymbolicModel) -> ModelFunctions {
         ("energy", format!("`[Ek, Ep]`: kinetic and potential energy.{mechanics}"), model.energy.to_vec(), false),
         (
             "points",
-            "World positions (3 each, `POINTS` of them): every body's centre of gravity in declaration order, then every box payload's eight corners.".into(),
+            "World positions (3 each, `n_points()` of them): every body's centre of gravity in declaration order, then every box payload's eight corners.".into(),
             model.points.clone(),
             false,
         ),
-        ("constraints", "Every smooth constraint piece `c(s, w) ≤ 0`, in `CONSTRAINTS` order.".into(), pieces, false),
+        ("constraints", "Every smooth constraint piece `c(s, w) ≤ 0`, in `piece_names()` order.".into(), pieces, false),
         ("constraint_jac", format!("`∂c/∂s` of the pieces (rows of {ns})."), cjac, false),
         ("constraint_hessians", format!("`∇²_z c` of each piece ({nz}×{nz} blocks)."), chess, false),
-        ("measures", "Each constraint's quantity as written (with `abs`), in `MEASURES` order.".into(), measures, false),
-        ("measure_bounds", "Each constraint's bound, in `MEASURES` order.".into(), bounds, false),
+        ("measures", "Each constraint's quantity as written (with `abs`), in `measure_names()` order.".into(), measures, false),
+        ("measure_bounds", "Each constraint's bound, in `measure_names()` order.".into(), bounds, false),
         ("loads", "Per payload: `[F, M]` (world frame, M about the clamp point).".into(), loads, false),
         (
             "load_integrands",

@@ -16,12 +16,14 @@ pub mod model;
 pub mod payload;
 pub mod spec;
 pub mod symbols;
+pub mod tables;
 pub mod tape;
 pub mod value;
 
 pub use functions::{Function, ModelFunctions, model_functions};
 pub use graph::{Graph, Id, Node};
 pub use model::SymbolicModel;
+pub use tables::Tables;
 pub use tape::Tape;
 
 use std::path::{Path, PathBuf};

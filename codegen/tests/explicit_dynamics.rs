@@ -108,8 +108,8 @@ fn constraints_and_the_mechanics_follow_the_generated_interface() {
         "const NQ: usize = 1;",
         "const NS: usize = 3;",
         "const NW: usize = 2;",
-        "const MECHANICAL: bool = false;",
-        "const HESSIAN_ROWS: &'static [usize] = &[1];",
+        "fn mechanical(&self) -> bool { false }",
+        "fn hessian_rows(&self) -> &[usize] { &[1] }",
     ] {
         assert!(rust.contains(line), "`{line}` not in the generated code");
     }

@@ -32,7 +32,7 @@ use vitrum::tube::bounder::{Bounder, Bounds, OptimisedSettings};
 use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
-const NS: usize = <M as Model>::NS;
+const NS: usize = M::NS;
 /// `Q_w = 0.25 I`.
 const QW: [f64; 9] = [0.25, 0.0, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0, 0.25];
 /// Subdivisions shown beside the undivided certified bound.
@@ -90,13 +90,13 @@ fn tightness(m: &M, tubes: &[(Vec<f64>, Vec<f64>)]) {
         let certified = bound(Bounder::interval(0));
         let split = SPLITS.map(|s| bound(Bounder::interval(s)));
         let paper = bound(Bounder::Paper);
-        for &i in <M as Model>::HESSIAN_ROWS {
+        for &i in m.hessian_rows() {
             let opt = found.row_bounds[i];
             let splits: Vec<String> = split
                 .iter()
                 .map(|b| format!("{:.1}", b.row_bounds[i] / opt))
                 .collect();
-            let pieces = if i == <M as Model>::HESSIAN_ROWS[0] {
+            let pieces = if i == m.hessian_rows()[0] {
                 [piece_range(&certified, &found), piece_range(&paper, &found)]
             } else {
                 [String::new(), String::new()]

@@ -20,11 +20,14 @@ use vitrum::{Interval, Model};
 use vitrum_models::YoubotGlass;
 
 type M = YoubotGlass;
-const NS: usize = <M as Model>::NS;
-const NW: usize = <M as Model>::NW;
+const NS: usize = M::NS;
+const NW: usize = M::NW;
 const NZ: usize = NS + NW;
-const NPIECES: usize = <M as Model>::CONSTRAINTS.len();
-const NHESS: usize = <M as Model>::HESSIAN_ROWS.len() * NZ * NZ;
+/// The youBot's strain pieces, σx and σy two each (a wrong count panics
+/// at the first call: the generated functions check their lengths).
+const NPIECES: usize = 4;
+/// Its acceleration rows θ̈.
+const NHESS: usize = 3 * NZ * NZ;
 
 /// Number of distinct inputs the benchmarks cycle through.
 const N_STATES: usize = 256;

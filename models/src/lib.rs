@@ -10,7 +10,7 @@
 //! - [`DoubleIntegrator`] and [`Brachistochrone`]: explicit dynamics, two
 //!   minimum-time benchmarks with known optima (`double_integrator.vitrum`,
 //!   `brachistochrone.vitrum`, docs/spec-language.md).
-//! - [`Youbot5Glass`]: the youBot's full five-joint arm carrying the plate
+//! - `Youbot5Glass`: the youBot's full five-joint arm carrying the plate
 //!   (`youbot5_glass.vitrum`, docs/models.md), with the feature `youbot5`.
 //!
 //! [`with_model`] selects one by name ([`NAMES`]).

@@ -11,8 +11,8 @@
 //! struct States;
 //! impl WithModel for States {
 //!     type Output = usize;
-//!     fn run<M: Model + Clone + 'static>(self, _model: M) -> usize {
-//!         M::NS
+//!     fn run<M: Model + Clone + 'static>(self, model: M) -> usize {
+//!         model.ns()
 //!     }
 //! }
 //! assert_eq!(with_model("youbot-glass", States), Ok(9));

@@ -113,7 +113,7 @@ impl Dopri5 {
         w: impl Fn(f64) -> Vec<f64>,
         accepted: impl FnMut(f64, &[f64]),
     ) -> Result<Vec<f64>, IntegrationError> {
-        let u0 = M::NS - M::NQ;
+        let u0 = m.ns() - m.nq();
         let rate = |t: f64, s: &[f64], out: &mut [f64]| {
             m.dynamics(s, &w(t), out);
             for (o, vi) in out[u0..].iter_mut().zip(v(t)) {

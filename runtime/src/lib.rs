@@ -9,11 +9,15 @@
 //! [`ocp`] transcribes the nominal time-optimal problem by multiple shooting
 //! ([`rk4`]) and [`sqp`] solves it. [`tube`] bounds what a tube's
 //! linearisation leaves out ([`tube::bounder`]), and [`closed_loop`] runs
-//! the controllers on the plant under noise.
+//! the controllers on the plant under noise. With the feature `interpreter`,
+//! [`Interpreted`] reads a spec file at run time instead, for trying a
+//! model out without a build.
 #![allow(non_snake_case)]
 
 pub mod closed_loop;
 pub mod dopri5;
+#[cfg(feature = "interpreter")]
+mod interpreted;
 mod model;
 pub mod nlp;
 pub mod ocp;
@@ -22,13 +26,15 @@ pub mod scenario;
 pub mod sqp;
 pub mod tube;
 
-pub use model::{Model, Parameters, state_parts};
+#[cfg(feature = "interpreter")]
+pub use interpreted::{Interpreted, InterpretedParams};
+pub use model::{Model, Name, Parameters, state_parts};
 pub use vitrum_macros::{include_model, model};
 pub use vitrum_scalar::{Dual, Interval, Scalar};
 
 /// What generated code names; not a public API (it may change in any release).
 #[doc(hidden)]
 pub mod __private {
-    pub use crate::model::{Model, Parameters, array, array_mut};
+    pub use crate::model::{Model, Name, Parameters, array, array_mut};
     pub use vitrum_scalar::Scalar;
 }

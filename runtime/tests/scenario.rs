@@ -522,7 +522,7 @@ fn explicit_dynamics_scenarios_give_x_and_u() {
     assert!(ocp.theta_dot.is_empty());
     assert_eq!(ocp.state_bounds(), [(-10.0, 10.0), (-10.0, 10.0)]);
     assert_eq!(
-        vitrum::state_parts::<DoubleIntegrator>(),
+        vitrum::state_parts(&DoubleIntegrator::default()),
         [0..1, 1..1, 1..2]
     );
 

@@ -2,10 +2,10 @@
 //! (`vitrum_models::MODELS`), each against an independent reference: every
 //! generated derivative against central differences of the function it
 //! differentiates, the interval versions enclosing densely sampled points,
-//! the emitted Rust against the tape interpreter; and for mechanisms Γ
+//! the emitted Rust against the same spec interpreted (`vitrum::Interpreted`); and for mechanisms Γ
 //! symmetric positive definite, the gravity-holding torque at rest,
 //! `Ek = ½ θ̇ᵀΓθ̇`, the power balance `d(Ek + Ep)/dt = θ̇ᵀu` and energy
-//! conserved without torque. Explicit dynamics (`Model::MECHANICAL` false)
+//! conserved without torque. Explicit dynamics (`Model::mechanical` false)
 //! have no mass matrix, energies or torques (zero by construction), so they
 //! skip the mechanics. States are sampled in the box of the model's
 //! scenario: its state bounds, |sᵢ| ≤ 3 where unbounded, |wᵢ| ≤ 0.5.
@@ -16,8 +16,7 @@ use common::{central_difference, rng};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use vitrum::scenario::Scenario;
-use vitrum::{Interval, Model, Parameters, Scalar};
-use vitrum_codegen::Compiled;
+use vitrum::{Interpreted, Interval, Model, Parameters, Scalar};
 use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
 
 /// A check of one model, run on every built-in model by [`each_model`].
@@ -48,10 +47,10 @@ impl Domain {
             }
         };
         let states = spec.state_bounds().into_iter().map(finite);
-        let ranges = states.chain((0..M::NW).map(|_| (-0.5, 0.5))).collect();
+        let ranges = states.chain((0..model.nw()).map(|_| (-0.5, 0.5))).collect();
         Domain {
             ranges,
-            ns: M::NS,
+            ns: model.ns(),
             source,
         }
     }
@@ -97,7 +96,7 @@ fn each_mechanism(check: impl Check) {
     struct IfMechanical<C>(C);
     impl<C: Check> Check for IfMechanical<C> {
         fn run<M: Model + Clone + 'static>(self, model: &M, domain: &Domain) {
-            if M::MECHANICAL {
+            if model.mechanical() {
                 self.0.run(model, domain);
             }
         }
@@ -114,7 +113,7 @@ fn at<M: Model>(
 ) -> impl Fn(&[f64]) -> Vec<f64> + '_ {
     move |z: &[f64]| {
         let mut out = vec![0.0; n];
-        f(model, &z[..M::NS], &z[M::NS..], &mut out);
+        f(model, &z[..model.ns()], &z[model.ns()..], &mut out);
         out
     }
 }
@@ -167,7 +166,7 @@ struct MassMatrix;
 
 impl Check for MassMatrix {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let nq = M::NQ;
+        let nq = m.nq();
         for z in d.points(1, 1000) {
             let g = at(m, M::mass_matrix, nq * nq)(&z);
             let a = nalgebra::DMatrix::from_row_slice(nq, nq, &g);
@@ -195,15 +194,15 @@ struct GravityHolding;
 
 impl Check for GravityHolding {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let nq = M::NQ;
+        let nq = m.nq();
         for mut z in d.points(2, 200) {
             z[nq..2 * nq].fill(0.0);
-            z[M::NS..].fill(0.0);
+            z[m.ns()..].fill(0.0);
             let h = at(m, M::bias, nq)(&z);
             for i in 0..nq {
                 z[2 * nq + i] = -h[i];
             }
-            let f = at(m, M::dynamics, M::NS)(&z);
+            let f = at(m, M::dynamics, m.ns())(&z);
             for (i, a) in f[nq..2 * nq].iter().enumerate() {
                 assert!(
                     a.abs() < 1e-12,
@@ -227,10 +226,10 @@ impl Check for Energy {
     /// `E = Ek + Ep` along an RK4 trajectory (h = 5e-5 s, 1 s) from a
     /// random pose and rates with u = 0, w = 0: no work is done.
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (ns, nq) = (M::NS, M::NQ);
+        let (ns, nq) = (m.ns(), m.nq());
         let mut s = d.point(&mut rng(3))[..ns].to_vec();
         s[2 * nq..].fill(0.0);
-        let w = vec![0.0; M::NW];
+        let w = vec![0.0; m.nw()];
         let energy = |s: &[f64]| {
             let mut e = [0.0; 2];
             m.energy(s, &w, &mut e);
@@ -277,9 +276,9 @@ impl Check for PowerBalance {
     /// changes along f at the rate of the torques' power, `θ̇ᵀu` (central
     /// difference of E(s + h f), h = 1e-6).
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let nq = M::NQ;
+        let nq = m.nq();
         for mut z in d.points(4, 100) {
-            z[M::NS..].fill(0.0);
+            z[m.ns()..].fill(0.0);
             let gamma = at(m, M::mass_matrix, nq * nq)(&z);
             let qd = &z[nq..2 * nq];
             let kinetic: f64 = 0.5
@@ -294,7 +293,7 @@ impl Check for PowerBalance {
                 "{name}: Ek = {} ≠ ½ θ̇ᵀΓθ̇ = {kinetic}",
                 e[0]
             );
-            let f = at(m, M::dynamics, M::NS)(&z);
+            let f = at(m, M::dynamics, m.ns())(&z);
             let total = |h: f64| {
                 let moved: Vec<f64> = (z.iter().enumerate())
                     .map(|(i, x)| x + h * f.get(i).copied().unwrap_or(0.0))
@@ -322,7 +321,7 @@ struct Jacobians;
 
 impl Check for Jacobians {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (ns, nw) = (M::NS, M::NW);
+        let (ns, nw) = (m.ns(), m.nw());
         let f = at(m, M::dynamics, ns);
         for z in d.points(10, 100) {
             let js = at(m, M::jac_s, ns * ns)(&z);
@@ -345,8 +344,8 @@ impl Check for Hessians {
     /// The Hessian of each listed row of f against differences of its
     /// generated gradient; every row not listed has a constant gradient.
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (ns, nw, nz) = (M::NS, M::NW, M::NS + M::NW);
-        let rows = M::HESSIAN_ROWS;
+        let (ns, nw, nz) = (m.ns(), m.nw(), m.ns() + m.nw());
+        let rows = m.hessian_rows();
         let grad = |row: usize| {
             move |z: &[f64]| {
                 let js = at(m, M::jac_s, ns * ns)(z);
@@ -381,8 +380,8 @@ struct ConstraintDerivatives;
 
 impl Check for ConstraintDerivatives {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (ns, nz) = (M::NS, M::NS + M::NW);
-        let np = M::CONSTRAINTS.len();
+        let (ns, nz) = (m.ns(), m.ns() + m.nw());
+        let np = m.piece_names().len();
         let c = at(m, M::constraints, np);
         for z in d.points(12, 100) {
             let jac = at(m, M::constraint_jac, np * ns)(&z);
@@ -398,7 +397,7 @@ impl Check for ConstraintDerivatives {
                 let s_rows: Vec<f64> = (0..ns)
                     .flat_map(|i| block[i * nz..i * nz + nz].to_vec())
                     .collect();
-                let name = format!("{}: ∇²{}", d.source.name, M::CONSTRAINTS[k]);
+                let name = format!("{}: ∇²{}", d.source.name, m.piece_names()[k]);
                 check_jacobian(&name, &grad_s, &s_rows, 0..nz, &z);
                 let ck = |z: &[f64]| vec![c(z)[k]];
                 for i in ns..nz {
@@ -423,15 +422,15 @@ fn constraint_derivatives_match_finite_differences() {
 }
 
 /// A constraint holds (`measure ≤ bound`) exactly where all its pieces
-/// (those `Model::PIECE_MEASURES` maps to it) are ≤ 0, at random points
+/// (those `Model::piece_measures` maps to it) are ≤ 0, at random points
 /// away from the boundary (|measure − bound| above 1e-9 of the bound).
 #[derive(Clone, Copy)]
 struct PiecesOfConstraints;
 
 impl Check for PiecesOfConstraints {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (np, nm) = (M::CONSTRAINTS.len(), M::MEASURES.len());
-        assert_eq!(M::PIECE_MEASURES.len(), np, "{}", d.source.name);
+        let (np, nm) = (m.piece_names().len(), m.measure_names().len());
+        assert_eq!(m.piece_measures().len(), np, "{}", d.source.name);
         let mut held = vec![0usize; nm];
         for z in d.points(14, 2000) {
             let pieces = at(m, M::constraints, np)(&z);
@@ -442,14 +441,14 @@ impl Check for PiecesOfConstraints {
                 if gap.abs() <= 1e-9 * bounds[k].abs().max(1.0) {
                     continue;
                 }
-                let of_k = (M::PIECE_MEASURES.iter().zip(&pieces)).filter(|(c, _)| **c == k);
+                let of_k = (m.piece_measures().iter().zip(&pieces)).filter(|(c, _)| **c == k);
                 let pieces_hold = of_k.map(|(_, p)| *p).all(|p| p <= 0.0);
                 assert_eq!(
                     pieces_hold,
                     gap > 0.0,
                     "{}: {} = {} against its bound {} at {z:?}",
                     d.source.name,
-                    M::MEASURES[k],
+                    m.measure_names()[k],
                     measures[k],
                     bounds[k]
                 );
@@ -470,7 +469,7 @@ fn each_constraint_holds_where_its_pieces_do() {
     each_model(PiecesOfConstraints);
 }
 
-/// Each piece that [`Model::PIECE_NEGATIONS`] calls the negation of an
+/// Each piece that [`Model::piece_negations`] calls the negation of an
 /// earlier one is, at 2000 points: the two add up to the same constant
 /// everywhere, and belong to one constraint.
 #[derive(Clone, Copy)]
@@ -478,13 +477,13 @@ struct NegatedPieces;
 
 impl Check for NegatedPieces {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let np = M::CONSTRAINTS.len();
-        assert_eq!(M::PIECE_NEGATIONS.len(), np, "{}", d.source.name);
-        let pairs: Vec<(usize, usize)> = (M::PIECE_NEGATIONS.iter().enumerate())
+        let np = m.piece_names().len();
+        assert_eq!(m.piece_negations().len(), np, "{}", d.source.name);
+        let pairs: Vec<(usize, usize)> = (m.piece_negations().iter().enumerate())
             .filter_map(|(i, j)| j.map(|j| (i, j)))
             .collect();
         for &(i, j) in &pairs {
-            assert!(j < i && M::PIECE_MEASURES[i] == M::PIECE_MEASURES[j]);
+            assert!(j < i && m.piece_measures()[i] == m.piece_measures()[j]);
         }
         let mut sums: Vec<Option<f64>> = vec![None; pairs.len()];
         for z in d.points(15, 2000) {
@@ -497,8 +496,8 @@ impl Check for NegatedPieces {
                     (here - first).abs() <= 1e-9 * scale,
                     "{}: {} + {} = {here} at {z:?}, {first} elsewhere",
                     d.source.name,
-                    M::CONSTRAINTS[i],
-                    M::CONSTRAINTS[j]
+                    m.piece_names()[i],
+                    m.piece_names()[j]
                 );
             }
         }
@@ -583,9 +582,9 @@ impl Enclosures {
 
 impl Check for Enclosures {
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let (ns, nz) = (M::NS, M::NS + M::NW);
-        let nh = M::HESSIAN_ROWS.len() * nz * nz;
-        let nc = M::CONSTRAINTS.len();
+        let (ns, nz) = (m.ns(), m.ns() + m.nw());
+        let nh = m.hessian_rows().len() * nz * nz;
+        let nc = m.piece_names().len();
         let mut total = 0;
         for radius in [0.002, 0.02, 0.1] {
             let dense = (100, 100);
@@ -596,7 +595,7 @@ impl Check for Enclosures {
             total += check("jac_s", (M::jac_s, M::jac_s), ns * ns, dense);
             total += check("hessians", (M::hessians, M::hessians), nh, dense);
             total += check("constraints", (M::constraints, M::constraints), nc, dense);
-            let nm = M::MEASURES.len();
+            let nm = m.measure_names().len();
             total += check("measures", (M::measures, M::measures), nm, dense);
             let hessians: (Eval<M, _>, Eval<M, _>) =
                 (M::constraint_hessians, M::constraint_hessians);
@@ -611,70 +610,68 @@ fn intervals_enclose_sampled_points() {
     each_model(Enclosures);
 }
 
-/// The spec of `d` compiled at test time, for the tape interpreter.
-fn compiled(d: &Domain) -> Compiled {
-    let path = std::path::Path::new(d.source.spec_path);
-    vitrum_codegen::compile_file(path, d.source.spec_file).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// Every function of the tape and of the emitted code at z = (s, w) (and
-/// the payload point r), at the model's parameter values: equal.
-fn compare<M: Model, S: Scalar>(m: &M, c: &Compiled, z: &[S], r: &[S]) {
-    let (s, w) = z.split_at(M::NS);
-    assert_eq!(c.model.params.len(), M::Params::NAMES.len());
-    let params: Vec<S> = (0..c.model.params.len())
-        .map(|i| S::from_f64(m.params().get(i)))
-        .collect();
-    let listed: Vec<(&str, usize)> = (c.functions.functions.iter())
-        .map(|f| (f.name, f.n_out()))
-        .collect();
-    assert_eq!(M::FUNCTIONS, &listed[..], "Model::FUNCTIONS");
-    let mut work = Vec::new();
-    for f in &c.functions.functions {
-        let mut inputs = [s, w, &params].concat();
-        if f.reads_point {
-            inputs.extend_from_slice(r);
-        }
-        let mut interpreted = vec![S::from_f64(0.0); f.n_out()];
-        f.tape.eval(&inputs, &mut interpreted, &mut work);
-        let mut generated = vec![S::from_f64(0.0); f.n_out()];
-        assert!(m.call(f.name, s, w, r, &mut generated), "no `{}`", f.name);
+/// Every function of the interpreted spec and of the emitted code at
+/// z = (s, w) (and the payload point r): equal.
+fn compare<M: Model, S: Scalar>(m: &M, read: &Interpreted, z: &[S], r: &[S]) {
+    let (s, w) = z.split_at(m.ns());
+    for (name, len) in m.function_outputs() {
+        let mut interpreted = vec![S::from_f64(0.0); *len];
+        assert!(read.call(name, s, w, r, &mut interpreted), "no `{name}`");
+        let mut generated = vec![S::from_f64(0.0); *len];
+        assert!(m.call(name, s, w, r, &mut generated), "no `{name}`");
         assert_eq!(
             interpreted, generated,
-            "`{}` differs between tape and emitted code",
-            f.name
+            "`{name}` differs between tape and emitted code"
         );
     }
 }
 
 #[derive(Clone, Copy)]
-struct TapeAgainstEmitted;
+struct InterpretedAgainstEmitted;
 
-impl Check for TapeAgainstEmitted {
+impl Check for InterpretedAgainstEmitted {
     /// Both run the same tape, so they agree to the bit, on `f64` and on
-    /// intervals; a code-generation bug shows as a mismatch.
+    /// intervals; a code-generation bug shows as a mismatch. The spec is
+    /// read as `vitrum nominal --spec` reads it, and the scenario's
+    /// parameters are copied by name.
     fn run<M: Model + Clone + 'static>(self, m: &M, d: &Domain) {
-        let c = compiled(d);
-        let names: Vec<&str> = c.functions.functions.iter().map(|f| f.name).collect();
+        let path = std::path::Path::new(d.source.spec_path);
+        let mut read = Interpreted::from_file(path).unwrap_or_else(|e| panic!("{e}"));
+        let names = m.params().names();
+        assert_eq!(read.params().names(), names);
+        for (i, name) in names.iter().enumerate() {
+            assert!(read.params_mut().set_by_name(name, m.params().get(i)));
+        }
+        assert_eq!((read.name(), read.mechanical()), (m.name(), m.mechanical()));
         assert_eq!(
-            names.len(),
-            15,
-            "every generated function is compared: {names:?}"
+            [read.nq(), read.ns(), read.nw(), read.n_points()],
+            [m.nq(), m.ns(), m.nw(), m.n_points()]
         );
-        assert_eq!(c.functions.hessian_rows, M::HESSIAN_ROWS);
+        assert_eq!(read.hessian_rows(), m.hessian_rows());
+        assert_eq!(read.piece_names(), m.piece_names());
+        assert_eq!(read.measure_names(), m.measure_names());
+        assert_eq!(read.piece_measures(), m.piece_measures());
+        assert_eq!(read.piece_negations(), m.piece_negations());
+        assert_eq!(read.payload_names(), m.payload_names());
+        assert_eq!(read.function_outputs(), m.function_outputs());
+        assert_eq!(
+            m.function_outputs().len(),
+            15,
+            "every generated function is compared"
+        );
         let r = [0.0001, 0.3, -0.02];
         for z in d.points(20, 200) {
-            compare(m, &c, &z, &r);
+            compare(m, &read, &z, &r);
         }
         let widen = |x: &f64| Interval::new(x - 0.01, x + 0.01);
         for z in d.points(21, 20) {
             let z: Vec<Interval> = z.iter().map(widen).collect();
-            compare(m, &c, &z, &r.map(|x| widen(&x)));
+            compare(m, &read, &z, &r.map(|x| widen(&x)));
         }
     }
 }
 
 #[test]
-fn the_emitted_code_agrees_with_the_tape_interpreter() {
-    each_model(TapeAgainstEmitted);
+fn the_emitted_code_agrees_with_the_interpreted_spec() {
+    each_model(InterpretedAgainstEmitted);
 }

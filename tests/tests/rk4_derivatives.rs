@@ -31,7 +31,7 @@ fn end(m: &M, rk4: &Rk4, p: &[f64], sens: Option<&mut [f64]>, work: &mut Rk4Work
 /// The trace of an interval from p, recorded for the second-order adjoint.
 fn recorded_trace(m: &M, rk4: &Rk4, p: &[f64], work: &mut Rk4Work) -> Trace {
     work.record = true;
-    let mut s = vec![0.0; NS * n_params::<M>()];
+    let mut s = vec![0.0; NS * n_params(m)];
     end(m, rk4, p, Some(&mut s), work);
     work.record = false;
     let mut trace = Trace::default();
@@ -51,8 +51,8 @@ fn random_p(r: &mut rand_chacha::ChaCha8Rng) -> Vec<f64> {
 fn sensitivities_match_finite_differences() {
     let m = M::default();
     let rk4 = Rk4 { steps: 10, h: 0.01 };
-    let np = n_params::<M>();
-    let mut work = Rk4Work::new::<M>();
+    let np = n_params(&m);
+    let mut work = Rk4Work::new(&m);
     let mut r = rng(50);
     for _ in 0..20 {
         let p = random_p(&mut r);
@@ -75,8 +75,8 @@ fn sensitivities_match_finite_differences() {
 fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
     let m = M::default();
     let rk4 = Rk4 { steps: 10, h: 0.01 };
-    let np = n_params::<M>();
-    let mut work = Rk4Work::new::<M>();
+    let np = n_params(&m);
+    let mut work = Rk4Work::new(&m);
     let mut r = rng(51);
     for _ in 0..10 {
         let p = random_p(&mut r);
@@ -103,10 +103,10 @@ fn lagrangian_hessian_matches_finite_differences_of_the_adjoint_gradient() {
 fn lagrangian_hessian_with_path_terms_matches_finite_differences() {
     let m = M::default();
     let rk4 = Rk4 { steps: 4, h: 0.025 };
-    let np = n_params::<M>();
-    let nc = M::CONSTRAINTS.len();
+    let np = n_params(&m);
+    let nc = m.piece_names().len();
     let nz = NS + M::NW;
-    let mut work = Rk4Work::new::<M>();
+    let mut work = Rk4Work::new(&m);
     let mut r = rng(52);
     let w0 = [0.0; M::NW];
     for _ in 0..5 {

@@ -117,7 +117,6 @@ fn the_hard_optimum_is_the_soft_one_where_the_rows_hold() {
 /// soft), the slacks after T, nonnegative, each costing ρ.
 #[test]
 fn soft_variables_and_their_bounds() {
-    type Nlp2<'m> = MultipleShooting<'m, DoubleIntegrator>;
     let mut m = DoubleIntegrator::default();
     let scenario = Scenario::load(common::workspace_file("models/double_integrator.toml")).unwrap();
     let spec = scenario.resolve(&mut m).unwrap();
@@ -125,7 +124,7 @@ fn soft_variables_and_their_bounds() {
     let mut soft = MultipleShooting::new(&m, spec.clone()).soften(PENALTY);
     let (mut lb, mut ub) = (vec![0.0; soft.n_vars()], vec![0.0; soft.n_vars()]);
     soft.bounds(&mut lb, &mut ub);
-    let node = |k: usize| Nlp2::s(k)..Nlp2::s(k) + 2;
+    let node = |k: usize| soft.s(k)..soft.s(k) + 2;
     for (i, value) in node(0).zip(&spec.initial) {
         assert_eq!((lb[i], ub[i]), (value.unwrap(), value.unwrap()));
     }

@@ -67,10 +67,10 @@ fn random_x(nlp: &MultipleShooting<M>, r: &mut rand_chacha::ChaCha8Rng) -> Vec<f
         .map(|_| r.random_range(0.0..0.1))
         .collect();
     for k in 0..=nlp.spec().intervals {
-        x[MultipleShooting::<M>::s(k)..][..M::NS].copy_from_slice(&state(r));
+        x[nlp.s(k)..][..M::NS].copy_from_slice(&state(r));
         if k < nlp.spec().intervals {
             for i in 0..M::NQ {
-                x[MultipleShooting::<M>::v(k) + i] = r.random_range(-20.0..20.0);
+                x[nlp.v(k) + i] = r.random_range(-20.0..20.0);
             }
         }
     }
@@ -138,7 +138,7 @@ fn every_finite_bound_and_piece_has_a_row_after_every_inner_step() {
         .filter(|b| b.is_finite())
         .count();
     assert_eq!(finite_sides, 6 + 3 + 6);
-    let nc = M::CONSTRAINTS.len();
+    let nc = m.piece_names().len();
     let (n, steps) = (spec.intervals, spec.steps_per_interval);
     let [hard, soft] = both_nlps(&m, spec);
     let per_step = nc + finite_sides;

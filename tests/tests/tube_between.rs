@@ -21,7 +21,7 @@ const FINER: usize = 8;
 /// Every row's centre part g and tube part e at centre q with shape Q:
 /// `[+qᵢ, −qᵢ]` per state, then the pieces.
 fn rows(model: &YoubotGlass, q: &[f64], shape: &[f64]) -> Vec<f64> {
-    let (ns, nc) = (YoubotGlass::NS, YoubotGlass::CONSTRAINTS.len());
+    let (ns, nc) = (YoubotGlass::NS, model.piece_names().len());
     let w0 = [0.0; YoubotGlass::NW];
     let mut out = Vec::with_capacity(2 * ns + nc);
     for i in 0..ns {
@@ -140,7 +140,7 @@ fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
     );
     assert_eq!(fine.q.len(), FINER * (tube.q.len() - 1) + 1);
 
-    let (ns, nc) = (YoubotGlass::NS, YoubotGlass::CONSTRAINTS.len());
+    let (ns, nc) = (YoubotGlass::NS, model.piece_names().len());
     // Each row's unit of tolerance: 1 µrad (and its rates' and torques'
     // units) for a state, 1 mPa for a strain piece. The two tubes differ
     // by their integration (RK4 steps of T/1000 and T/1600: 0.84 and

@@ -65,7 +65,7 @@ struct Remainders {
 }
 
 fn remainders(m: &M, q: &[f64], Q: &[f64], samples: usize, r: &mut ChaCha8Rng) -> Remainders {
-    let np = M::CONSTRAINTS.len();
+    let np = m.piece_names().len();
     let l = DMatrix::from_row_slice(NS, NS, Q)
         .cholesky()
         .unwrap()
@@ -188,7 +188,7 @@ fn certified_and_optimised_bounds_contain_every_sampled_remainder() {
             );
         }
         // The maximiser reaches at least what sampling finds.
-        for i in M::HESSIAN_ROWS {
+        for i in M::default().hessian_rows() {
             let sampled = rem.dynamics.iter().map(|x| x[*i].abs()).fold(0.0, f64::max);
             assert!(
                 found.row_bounds[*i] >= sampled * (1.0 - 1e-9),

@@ -47,8 +47,8 @@ fn spd(r: &mut ChaCha8Rng, n: usize, floor: f64) -> DMatrix<f64> {
     &l * l.transpose() + DMatrix::identity(n, n) * floor
 }
 
-fn case<M: Model>(r: &mut ChaCha8Rng) -> Case {
-    let (n, nq, nw) = (M::NS, M::NQ, M::NW);
+fn case<M: Model>(m: &M, r: &mut ChaCha8Rng) -> Case {
+    let (n, nq, nw) = (m.ns(), m.nq(), m.nw());
     let mut x: Vec<f64> = (0..n).map(|_| r.random_range(-1.5..1.5)).collect();
     let q = spd(r, n, 0.1);
     let mut packed = vec![0.0; packed_len(n)];
@@ -85,8 +85,8 @@ fn rate<M: Model>(m: &M, c: &Case, x: &[f64], p: &[f64]) -> Vec<f64> {
 fn rate_is_the_unscaled_tube_ode<M: Model>(m: &M, seed: u64) {
     let mut r = rng(seed);
     for _ in 0..5 {
-        let c = case::<M>(&mut r);
-        let (n, nq, nw) = (M::NS, M::NQ, M::NW);
+        let c = case(m, &mut r);
+        let (n, nq, nw) = (m.ns(), m.nq(), m.nw());
         let (q, w0) = (&c.x[..n], vec![0.0; nw]);
         let mut buf = vec![0.0; n * n];
         m.jac_s(q, &w0, &mut buf);
@@ -128,14 +128,14 @@ fn rate_is_the_unscaled_tube_ode<M: Model>(m: &M, seed: u64) {
 
 /// The directions of all of (x, p): column c of (x, p)'s identity, as a
 /// function value of the combined vector.
-fn split<M: Model>(z: &[f64]) -> (&[f64], &[f64]) {
-    z.split_at(M::NS + packed_len(M::NS))
+fn split<'z, M: Model>(m: &M, z: &'z [f64]) -> (&'z [f64], &'z [f64]) {
+    z.split_at(m.ns() + packed_len(m.ns()))
 }
 
 fn tangents_and_adjoint_match_differences<M: Model>(m: &M, seed: u64) {
     let mut r = rng(seed);
     for _ in 0..3 {
-        let c = case::<M>(&mut r);
+        let c = case(m, &mut r);
         let (nx, np) = (c.x.len(), c.p.len());
         let nc = nx + np + 1;
         let mut s = vec![0.0; nx * nc];
@@ -147,7 +147,7 @@ fn tangents_and_adjoint_match_differences<M: Model>(m: &M, seed: u64) {
         o.tangents(&c.x, &c.p, &s, nc, &mut tan);
         let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
         let f = |z: &[f64]| {
-            let (x, p) = split::<M>(z);
+            let (x, p) = split(m, z);
             rate(m, &c, x, p)
         };
         assert_columns_match("∂F/∂z", &tan, nc, nx + np, f, &z, |_| 1e-5, 1e-6);
@@ -168,14 +168,14 @@ fn tangents_and_adjoint_match_differences<M: Model>(m: &M, seed: u64) {
 fn weighted_hessian_matches_differences_of_the_adjoint<M: Model>(m: &M, seed: u64) {
     let mut r = rng(seed);
     for _ in 0..3 {
-        let c = case::<M>(&mut r);
+        let c = case(m, &mut r);
         let (nx, np) = (c.x.len(), c.p.len());
         let nt = nx + np;
         let mut h = vec![0.0; nt * nt];
         ode(m, &c).weighted_hessian(&c.x, &c.p, &c.kbar, &mut h);
         let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
         let grad = |z: &[f64]| {
-            let (x, p) = split::<M>(z);
+            let (x, p) = split(m, z);
             let (mut gx, mut gp) = (vec![0.0; nx], vec![0.0; np]);
             ode(m, &c).adjoint(x, p, &c.kbar, &mut gx, &mut gp);
             gx.extend(gp);
@@ -216,15 +216,15 @@ fn torque_disturbance_weighted_hessian_matches_differences_of_the_adjoint() {
 }
 
 fn tightening<'m, M: Model>(m: &'m M, c: &Case) -> Tightening<'m, M> {
-    let input = vec![(-20.0, 20.0); M::NQ];
-    let mut state = vec![(-3.0, 3.0); M::NS];
-    state[M::NQ] = (f64::NEG_INFINITY, 4.0);
-    state[M::NQ + 1] = (f64::NEG_INFINITY, f64::INFINITY);
-    let scale = vec![1.0 / 45e3; M::CONSTRAINTS.len()];
+    let input = vec![(-20.0, 20.0); m.nq()];
+    let mut state = vec![(-3.0, 3.0); m.ns()];
+    state[m.nq()] = (f64::NEG_INFINITY, 4.0);
+    state[m.nq() + 1] = (f64::NEG_INFINITY, f64::INFINITY);
+    let scale = vec![1.0 / 45e3; m.piece_names().len()];
     let mut t = Tightening::new(m, &c.d, &input, &state, &scale);
     t.set_margins(&RowMargins {
-        pieces: vec![100.0; M::CONSTRAINTS.len()],
-        states: vec![1e-3; M::NS],
+        pieces: vec![100.0; m.piece_names().len()],
+        states: vec![1e-3; m.ns()],
     });
     t
 }
@@ -232,20 +232,20 @@ fn tightening<'m, M: Model>(m: &'m M, c: &Case) -> Tightening<'m, M> {
 fn tightening_derivatives_match_differences<M: Model>(m: &M, seed: u64) {
     let mut r = rng(seed);
     for _ in 0..3 {
-        let c = case::<M>(&mut r);
+        let c = case(m, &mut r);
         let t = tightening(m, &c);
         let (nx, np) = (c.x.len(), c.p.len());
         let nt = nx + np;
         let nr = t.rows().len();
         let z: Vec<f64> = c.x.iter().chain(&c.p).copied().collect();
         let values = |z: &[f64]| {
-            let (x, p) = split::<M>(z);
+            let (x, p) = split(m, z);
             let mut v = vec![0.0; nr];
             t.evaluate(0..nr, x, p, &mut v, None);
             v
         };
         let grads = |z: &[f64]| {
-            let (x, p) = split::<M>(z);
+            let (x, p) = split(m, z);
             let mut v = vec![0.0; nr];
             let mut g = vec![0.0; nr * nt];
             t.evaluate(0..nr, x, p, &mut v, Some(&mut g));
@@ -300,13 +300,13 @@ fn tube_interval_end<M: Model>(
 fn youbot_tube_interval_sensitivities_and_hessian_match_differences() {
     let m = YoubotGlass::default();
     let mut r = rng(8);
-    let mut c = case::<YoubotGlass>(&mut r);
+    let mut c = case(&m, &mut r);
     // A tube of realistic size, near rest, with moderate gains, keeps the
     // end state O(1) so that differences are accurate.
     c.x[3..9].iter_mut().for_each(|v| *v *= 0.1);
     c.x[9..].iter_mut().for_each(|v| *v *= 0.01);
     c.d.fill(1.0);
-    let l = TubeLayout::of::<YoubotGlass>();
+    let l = TubeLayout::of(&m);
     c.p[l.gain(0, 0)..l.lambda()]
         .iter_mut()
         .for_each(|v| *v *= 0.1);
@@ -347,13 +347,13 @@ fn youbot_tube_interval_sensitivities_and_hessian_match_differences() {
 #[test]
 fn tightening_stays_finite_where_the_tube_is_not_positive_definite() {
     let m = YoubotGlass::default();
-    let mut c = case::<YoubotGlass>(&mut rng(9));
+    let mut c = case(&m, &mut rng(9));
     // Q̃ = 0 except one negative diagonal entry, and a zero gain row: every
     // square root's argument is ≤ 0.
     let n = YoubotGlass::NS;
     c.x[n..].fill(0.0);
     c.x[n + vitrum::tube::packed::packed_index(n, 4, 4)] = -1e-3;
-    let l = TubeLayout::of::<YoubotGlass>();
+    let l = TubeLayout::of(&m);
     c.p[l.gain(0, 0)..l.gain(1, 0)].fill(0.0);
     let t = tightening(&m, &c);
     let (nr, nt) = (t.rows().len(), c.x.len() + c.p.len());

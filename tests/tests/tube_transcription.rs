@@ -63,7 +63,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
     };
     let q0 = common::diag(&[1e-2; 9]);
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();
-    let scale = vec![1.0 / 45e3; YoubotGlass::CONSTRAINTS.len()];
+    let scale = vec![1.0 / 45e3; m.piece_names().len()];
     let mut nlp = TubeShooting::new(&m, spec, &scale);
     nlp.set_omega(&tube, &law);
     nlp.warm_start(&tube, &law, 0.008);

@@ -16,10 +16,10 @@ use vitrum_models::{MODELS, YoubotGlass, YoubotGlassBeam};
 fn outputs<M: Model>(m: &M, s: &[f64], w: &[f64]) -> Vec<Vec<f64>> {
     type Eval<M> = fn(&M, &[f64], &[f64], &mut [f64]);
     let functions: [(Eval<M>, usize); 6] = [
-        (M::dynamics, M::NS),
-        (M::jac_s, M::NS * M::NS),
-        (M::mass_matrix, M::NQ * M::NQ),
-        (M::bias, M::NQ),
+        (M::dynamics, m.ns()),
+        (M::jac_s, m.ns() * m.ns()),
+        (M::mass_matrix, m.nq() * m.nq()),
+        (M::bias, m.nq()),
         (M::energy, 2),
         (M::loads, 6),
     ];

@@ -95,7 +95,7 @@ fn dopri5_conserves_energy_and_matches_rk4() {
         0.5,
         &mut fine,
         None,
-        &mut Rk4Work::new::<YoubotGlass>(),
+        &mut Rk4Work::new(&m),
         |_, _, _| {},
     );
     for i in 0..9 {
@@ -116,7 +116,7 @@ fn dopri5_conserves_energy_and_matches_rk4() {
 #[test]
 fn points_place_the_bodies_and_the_plate_corners() {
     type M = YoubotGlass;
-    assert_eq!(<M as Model>::POINTS, 4 + 8);
+    assert_eq!(M::default().n_points(), 4 + 8);
     let p = M::default().params;
     let (l1, l2, h1) = (p.l1, p.l2, p.h1);
     let (c1, c2, c3) = (p.c1, p.c2, p.c3);

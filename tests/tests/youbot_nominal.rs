@@ -134,7 +134,7 @@ fn check_nodes(sol: &NominalSolution) {
 fn strained_solve_converges_holds_the_strain_at_the_nodes_and_reports_between_nodes() {
     let (m, sol) = solve(PathConstraints::Nodes);
     check_nodes(&sol);
-    let mut pieces = vec![0.0; YoubotGlass::CONSTRAINTS.len()];
+    let mut pieces = vec![0.0; m.piece_names().len()];
     for s in &sol.node_s {
         m.constraints(s, &[0.0; 3], &mut pieces);
         assert!(
@@ -266,7 +266,11 @@ fn every_path_constraint_at_every_rk4_step_holds_between_nodes() {
             assert!(e.violation() <= 2e-4, "{kind}{}: {e:?}", i + 1);
         }
     }
-    for (name, e) in YoubotGlass::MEASURES.iter().zip(&between.measures) {
+    for (name, e) in YoubotGlass::default()
+        .measure_names()
+        .iter()
+        .zip(&between.measures)
+    {
         assert!(e.violation() <= 3e-3 * e.hi, "{name}: {e:?}");
     }
     assert_near_ipopt(&sol, "a", "every path constraint at every step");

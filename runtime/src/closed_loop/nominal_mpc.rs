@@ -44,7 +44,7 @@ pub struct NominalMpc<'m, M: Model> {
     /// The settings of the re-solves.
     pub settings: SqpSettings,
     /// The penalty ρ of the re-solves' soft rows per unit of a row (a
-    /// fraction of its bound), [`MultipleShooting::soften`] (`None`, or a ρ
+    /// fraction of its bound), [`MultipleShooting::soften`](crate::ocp::MultipleShooting::soften) (`None`, or a ρ
     /// that is not positive: hard rows).
     pub soft_penalty: Option<f64>,
 }
@@ -73,7 +73,7 @@ impl<'m, M: Model> NominalMpc<'m, M> {
     /// The MPC of `spec` (its constant back-offs, if any, are dropped: they
     /// are per sample of the first plan), starting from its solution
     /// `first`; re-solves use `settings` with the limits of
-    /// [`super::replan`]. `min_intervals` defaults to the fewest intervals
+    /// `replan`. `min_intervals` defaults to the fewest intervals
     /// whose controls and T can meet NS terminal equalities, ⌈(NS − 1)/NQ⌉.
     pub fn new(
         model: &'m M,
@@ -90,7 +90,7 @@ impl<'m, M: Model> NominalMpc<'m, M> {
             plan: Plan::of(first),
             next: 0,
             since: 0,
-            min_intervals: (M::NS - 1).div_ceil(M::NQ),
+            min_intervals: (model.ns() - 1).div_ceil(model.nq()),
             replan_every: 1,
             settings: replan_settings(settings),
             soft_penalty: Some(SOFT_PENALTY),
@@ -105,7 +105,7 @@ impl<M: Model> Controller for NominalMpc<'_, M> {
             law: Law {
                 start: t,
                 end: t,
-                v_ref: vec![0.0; M::NQ],
+                v_ref: vec![0.0; self.model.nq()],
                 gain: Vec::new(),
                 centre: Vec::new(),
                 samples: self.spec.steps_per_interval,

@@ -135,11 +135,16 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
         substeps: usize,
         noise_period: f64,
     ) -> Option<Self> {
-        if disturbance.len() != M::NW * M::NW || spec.initial.iter().any(Option::is_none) {
+        if disturbance.len() != model.nw() * model.nw() || spec.initial.iter().any(Option::is_none)
+        {
             return None;
         }
-        let mut measure_bounds = vec![0.0; M::MEASURES.len()];
-        model.measure_bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut measure_bounds);
+        let mut measure_bounds = vec![0.0; model.measure_names().len()];
+        model.measure_bounds(
+            &vec![0.0; model.ns()],
+            &vec![0.0; model.nw()],
+            &mut measure_bounds,
+        );
         Some(ClosedLoop {
             model,
             spec,
@@ -171,7 +176,7 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
             trajectory: Vec::new(),
             error: None,
         };
-        let mut noise_state = NoiseState::new(M::NW);
+        let mut noise_state = NoiseState::new(self.model.nw());
         let mut t = 0.0;
         self.check(&mut run, t, &s, None);
         for decisions in 1.. {
@@ -216,14 +221,14 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
         run: &mut Run,
         r: &mut impl Rng,
     ) -> Result<(), String> {
-        let (n, nq) = (M::NS, M::NQ);
+        let (n, nq) = (self.model.ns(), self.model.nq());
         let m = self.model;
         let feedback = law.is_feedback();
         let mut y = s.to_vec();
         if feedback {
             y.extend_from_slice(&law.centre);
         }
-        let w0 = vec![0.0; M::NW];
+        let w0 = vec![0.0; self.model.nw()];
         let mut v = vec![0.0; nq];
         let mut step = 0.0;
         let parts = law.samples.max(1);
@@ -272,11 +277,15 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
 
     /// Records the violations at state `s` with control `v` (none at s₀).
     fn check(&self, run: &mut Run, t: f64, s: &[f64], v: Option<&[f64]>) {
-        let (m, nq, parts) = (self.model, M::NQ, crate::model::state_parts::<M>());
-        let w0 = vec![0.0; M::NW];
+        let (m, nq, parts) = (
+            self.model,
+            self.model.nq(),
+            crate::model::state_parts(self.model),
+        );
+        let w0 = vec![0.0; self.model.nw()];
         let mut c = vec![0.0; self.piece_scale.len()];
         m.constraints(s, &w0, &mut c);
-        let mut measures = vec![0.0; M::MEASURES.len()];
+        let mut measures = vec![0.0; self.model.measure_names().len()];
         m.measures(s, &w0, &mut measures);
         for (x, b) in measures.iter().zip(&self.measure_bounds) {
             if b.is_finite() && *b != 0.0 {
@@ -307,7 +316,7 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
 
     /// `Bᵀ g` at state s, B = ∂f/∂w (NS × NW).
     fn through_b(&self, s: &[f64], g: &[f64]) -> Vec<f64> {
-        let (n, nw) = (M::NS, M::NW);
+        let (n, nw) = (self.model.ns(), self.model.nw());
         let mut b = vec![0.0; n * nw];
         self.model.jac_w(s, &vec![0.0; nw], &mut b);
         (0..nw)
@@ -318,8 +327,8 @@ impl<'a, M: Model> ClosedLoop<'a, M> {
     /// The gradient of the most active scaled constraint piece at s (`None`
     /// for a model without pieces).
     fn most_active_gradient(&self, s: &[f64]) -> Option<Vec<f64>> {
-        let (n, nc) = (M::NS, self.piece_scale.len());
-        let w0 = vec![0.0; M::NW];
+        let (n, nc) = (self.model.ns(), self.piece_scale.len());
+        let w0 = vec![0.0; self.model.nw()];
         let (mut c, mut jac) = (vec![0.0; nc], vec![0.0; nc * n]);
         self.model.constraints(s, &w0, &mut c);
         self.model.constraint_jac(s, &w0, &mut jac);
@@ -355,7 +364,7 @@ impl NoiseState {
         inverse_shape: Option<&[f64]>,
         r: &mut impl Rng,
     ) -> Vec<f64> {
-        let n = M::NS;
+        let n = plant.model.ns();
         let w_space = &plant.disturbance;
         let period = (t / plant.noise_period + 1e-9).floor() as usize;
         let mut redraw = |switch: usize, boundary: bool| {

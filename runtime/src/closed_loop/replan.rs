@@ -115,8 +115,15 @@ pub(super) fn resolve<M: Model>(
     let mut nodes = vec![tail.initial.iter().map(|x| x.unwrap_or(0.0)).collect()];
     nodes.extend_from_slice(&plan.s[next + 1..]);
     let time = tail.initial_time.clamp(tail.time.0, tail.time.1);
-    let guess = Guess::new(&tail, M::NS, M::NQ, nodes, plan.v[next..].to_vec(), time)
-        .map_err(|e| (SqpStatus::NumericalError, format!("the warm start: {e}")))?;
+    let guess = Guess::new(
+        &tail,
+        model.ns(),
+        model.nq(),
+        nodes,
+        plan.v[next..].to_vec(),
+        time,
+    )
+    .map_err(|e| (SqpStatus::NumericalError, format!("the warm start: {e}")))?;
     let mut nlp = MultipleShooting::new(model, tail);
     if let Some(penalty) = soft {
         nlp = nlp.soften(penalty);

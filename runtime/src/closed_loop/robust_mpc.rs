@@ -96,7 +96,7 @@ pub struct RobustMpc<'m, M: Model> {
     pub min_intervals: usize,
     /// Re-plan every this many intervals (≥ 1).
     pub replan_every: usize,
-    /// Zero-order steps per re-plan (≥ 1; [`Self::replan`]).
+    /// Zero-order steps per re-plan (≥ 1; `replan`).
     pub iterations: usize,
     /// The first step of a re-plan is tightened by the current tube's
     /// backoffs times this (and `1 + margin`): the new tube starts at
@@ -126,7 +126,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
     /// The MPC of `spec` starting from its solved zero-order tube `first`
     /// (`settings` are that solve's: the re-plans use its bounder, LQR
     /// weights, margin and `Q(0)`, and its SQP settings with the limits of
-    /// [`super::replan`]); `None` unless `first` is solved with a tube.
+    /// `replan`); `None` unless `first` is solved with a tube.
     /// `min_intervals` defaults to ⌈(NS − 1)/NQ⌉, as for the nominal MPC.
     pub fn new(
         model: &'m M,
@@ -154,7 +154,7 @@ impl<'m, M: Model> RobustMpc<'m, M> {
             plan,
             next: 0,
             since: 0,
-            min_intervals: (M::NS - 1).div_ceil(M::NQ),
+            min_intervals: (model.ns() - 1).div_ceil(model.nq()),
             replan_every: 1,
             iterations: 2,
             first_backoffs: 0.9,

@@ -61,11 +61,11 @@ impl<'m, M: Model, C: Controller> Stream<'m, M, C> {
     /// value that is not finite, or t is not finite or earlier than the
     /// last answer's.
     pub fn answer(&mut self, t: f64, s: &[f64]) -> Result<Answer, String> {
-        if s.len() != M::NS {
+        if s.len() != self.model.ns() {
             return Err(format!(
                 "s has {} entries, the model needs {}",
                 s.len(),
-                M::NS
+                self.model.ns()
             ));
         }
         if let Some(i) = s.iter().position(|x| !x.is_finite()) {
@@ -81,7 +81,7 @@ impl<'m, M: Model, C: Controller> Stream<'m, M, C> {
             ));
         }
         let mut answer = Answer {
-            v: vec![0.0; M::NQ],
+            v: vec![0.0; self.model.nq()],
             replanned: false,
             status: None,
             message: String::new(),
@@ -129,8 +129,8 @@ impl<'m, M: Model, C: Controller> Stream<'m, M, C> {
             return Ok(());
         }
         let law = &self.current.as_ref().expect("decided").law;
-        let (m, nq, n) = (self.model, M::NQ, M::NS);
-        let w0 = vec![0.0; M::NW];
+        let (m, nq, n) = (self.model, self.model.nq(), self.model.ns());
+        let w0 = vec![0.0; self.model.nw()];
         let rate = |_: f64, q: &[f64], out: &mut [f64]| {
             m.dynamics(q, &w0, out);
             for i in 0..nq {

@@ -146,7 +146,7 @@ impl OcpBuilder {
             initial,
             target,
             theta,
-            theta_dot: (self.theta_dot).unwrap_or_else(|| vec![free; state_parts::<M>()[1].len()]),
+            theta_dot: (self.theta_dot).unwrap_or_else(|| vec![free; state_parts(model)[1].len()]),
             u,
             v,
             time: self.time,

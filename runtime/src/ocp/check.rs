@@ -347,25 +347,28 @@ pub(crate) fn state_within(
 /// `c(s, 0) ≤ 0` for every smooth constraint piece at the boundary state
 /// `name`; one problem per violated constraint, naming its pieces.
 pub(crate) fn constraints_hold<M: Model>(r: &mut impl Report, model: &M, name: &str, s: &[f64]) {
-    let w = vec![0.0; M::NW];
-    let mut c = vec![0.0; M::CONSTRAINTS.len()];
+    let w = vec![0.0; model.nw()];
+    let mut c = vec![0.0; model.piece_names().len()];
     model.constraints(s, &w, &mut c);
-    let (mut measure, mut bound) = (vec![0.0; M::MEASURES.len()], vec![0.0; M::MEASURES.len()]);
+    let (mut measure, mut bound) = (
+        vec![0.0; model.measure_names().len()],
+        vec![0.0; model.measure_names().len()],
+    );
     model.measures(s, &w, &mut measure);
     model.measure_bounds(s, &w, &mut bound);
     // A constraint's pieces are adjacent: report each violated one once.
     let pieces: Vec<usize> = (0..c.len()).collect();
-    let constraint = |k: usize| M::PIECE_MEASURES[k];
+    let constraint = |k: usize| model.piece_measures()[k];
     for group in pieces.chunk_by(|&a, &b| constraint(a) == constraint(b)) {
         let violated: Vec<(String, f64)> = (group.iter())
             .filter(|&&k| c[k] > 0.0 || c[k].is_nan())
-            .map(|&k| (M::CONSTRAINTS[k].to_owned(), c[k]))
+            .map(|&k| (model.piece_names()[k].to_string(), c[k]))
             .collect();
         if violated.is_empty() {
             continue;
         }
         let k = constraint(group[0]);
-        let measure = Some((M::MEASURES[k].to_owned(), measure[k], bound[k]));
+        let measure = Some((model.measure_names()[k].to_string(), measure[k], bound[k]));
         let problem = Problem::Violates {
             state: name.to_owned(),
             pieces: violated,

@@ -130,7 +130,7 @@ pub fn solve_multistart<M: Model>(
                 spec.time,
             ),
             Start::Guess(g) => {
-                if let Err(e) = g.fits(spec, M::NS, M::NQ) {
+                if let Err(e) = g.fits(spec, model.ns(), model.nq()) {
                     found.push(SpecError {
                         field: format!("starts[{i}].{}", e.field),
                         problem: e.problem,

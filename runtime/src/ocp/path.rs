@@ -44,9 +44,10 @@ pub(super) struct PathRows {
 /// measure (1 where that is zero or not finite): a scaled row value is a
 /// fraction of the strength.
 pub fn piece_scales<M: Model>(model: &M) -> Vec<f64> {
-    let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.measure_bounds(&vec![0.0; M::NS], &vec![0.0; M::NW], &mut bounds);
-    M::PIECE_MEASURES
+    let mut bounds = vec![0.0; model.measure_names().len()];
+    model.measure_bounds(&vec![0.0; model.ns()], &vec![0.0; model.nw()], &mut bounds);
+    model
+        .piece_measures()
         .iter()
         .map(|&k| {
             let beta = bounds[k].abs();
@@ -86,14 +87,14 @@ impl PathRows {
                 });
             }
         }
-        let nc = M::CONSTRAINTS.len();
+        let nc = model.piece_names().len();
         PathRows {
             piece_scale,
             bound_rows,
             c: vec![0.0; nc],
-            cjac: vec![0.0; nc * M::NS],
-            chess: vec![0.0; nc * (M::NS + M::NW).pow(2)],
-            w0: vec![0.0; M::NW],
+            cjac: vec![0.0; nc * model.ns()],
+            chess: vec![0.0; nc * (model.ns() + model.nw()).pow(2)],
+            w0: vec![0.0; model.nw()],
         }
     }
 
@@ -147,8 +148,8 @@ impl PathRows {
         bounds: bool,
         out: &mut [f64],
     ) {
-        let ns = M::NS;
-        let width = if sens.is_some() { n_params::<M>() } else { ns };
+        let ns = model.ns();
+        let width = if sens.is_some() { n_params(model) } else { ns };
         model.constraint_jac(x, &self.w0, &mut self.cjac);
         for (i, scale) in self.piece_scale.iter().enumerate() {
             let dc = &self.cjac[i * ns..(i + 1) * ns];
@@ -191,7 +192,7 @@ impl PathRows {
         step: bool,
         mu: &[f64],
     ) -> (Vec<f64>, Vec<f64>) {
-        let (ns, nz) = (M::NS, M::NS + M::NW);
+        let (ns, nz) = (model.ns(), model.ns() + model.nw());
         model.constraint_hessians(x, &self.w0, &mut self.chess);
         model.constraint_jac(x, &self.w0, &mut self.cjac);
         let (mut g, mut h) = (vec![0.0; ns], vec![0.0; ns * ns]);

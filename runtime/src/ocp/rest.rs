@@ -7,12 +7,12 @@ use crate::Model;
 ///
 /// # Panics
 ///
-/// If `theta` has not `M::NQ` entries.
+/// If `theta` has not `model.nq()` entries.
 pub fn holding_torques<M: Model>(model: &M, theta: &[f64]) -> Vec<f64> {
-    let mut s = vec![0.0; M::NS];
-    s[..M::NQ].copy_from_slice(theta);
-    let mut h = vec![0.0; M::NQ];
-    model.bias(&s, &vec![0.0; M::NW], &mut h);
+    let mut s = vec![0.0; model.ns()];
+    s[..model.nq()].copy_from_slice(theta);
+    let mut h = vec![0.0; model.nq()];
+    model.bias(&s, &vec![0.0; model.nw()], &mut h);
     h.iter().map(|h| -h).collect()
 }
 
@@ -21,10 +21,10 @@ pub fn holding_torques<M: Model>(model: &M, theta: &[f64]) -> Vec<f64> {
 ///
 /// # Panics
 ///
-/// If `theta` has not `M::NQ` entries.
+/// If `theta` has not `model.nq()` entries.
 pub fn at_rest<M: Model>(model: &M, theta: &[f64]) -> Vec<f64> {
     let mut s = theta.to_vec();
-    s.extend(vec![0.0; M::NQ]);
+    s.extend(vec![0.0; model.nq()]);
     s.extend(holding_torques(model, theta));
     s
 }

@@ -14,7 +14,7 @@ pub struct Trajectory {
     pub t: Vec<f64>,
     /// States s(t).
     pub s: Vec<Vec<f64>>,
-    /// Each constraint's quantity (`M::MEASURES`) at each time.
+    /// Each constraint's quantity ([`Model::measure_names`]) at each time.
     pub measures: Vec<Vec<f64>>,
 }
 
@@ -42,7 +42,7 @@ pub struct NominalSolution {
     /// The multipliers of the NLP's rows (defects, then path rows) from the
     /// last QP.
     pub multipliers: Vec<f64>,
-    /// Each constraint's bound (`M::MEASURES` order).
+    /// Each constraint's bound ([`Model::measure_names`] order).
     pub bounds: Vec<f64>,
     /// The solution re-simulated finely.
     pub fine: Trajectory,
@@ -92,14 +92,14 @@ pub struct BetweenNodes {
     pub theta_dot: Vec<Excursion>,
     /// Each uᵢ against its bounds (NQ).
     pub u: Vec<Excursion>,
-    /// Each constraint's quantity (`M::MEASURES` order, e.g. |σx|) against
+    /// Each constraint's quantity ([`Model::measure_names`] order, e.g. |σx|) against
     /// `[−∞, its bound]`.
     pub measures: Vec<Excursion>,
 }
 
 impl BetweenNodes {
     /// The path constraints of `spec` on `traj`; `bounds` are the model's
-    /// constraint bounds (`M::MEASURES` order).
+    /// constraint bounds ([`Model::measure_names`] order).
     pub fn of(traj: &Trajectory, spec: &OcpSpec, bounds: &[f64]) -> Self {
         let state = |offset: usize, bounds: &[Bound]| -> Vec<Excursion> {
             (bounds.iter().enumerate())
@@ -151,7 +151,7 @@ pub fn solve_nominal<M: Model>(
 ) -> Result<NominalSolution, SpecError> {
     spec.validate(model)?;
     if let Some(guess) = &guess {
-        guess.fits(&spec, M::NS, M::NQ)?;
+        guess.fits(&spec, model.ns(), model.nq())?;
     }
     let mut found = Vec::new();
     check::at_least_one(&mut found, "substeps", substeps, "substep");
@@ -175,12 +175,12 @@ pub(crate) fn solve_valid<M: Model>(
     }
     let result = sqp::solve(&mut nlp, settings, log);
     let spec = nlp.spec().clone();
-    let (n, ns) = (spec.intervals, M::NS);
+    let (n, ns) = (spec.intervals, model.ns());
     let (node_s, node_v, time) = nlp.unpack(&result.x);
     let node_t = (0..=n).map(|k| time * k as f64 / n as f64).collect();
     let max_defect = defects(model, &nlp.rk4(), &node_s, &node_v, time);
-    let mut bounds = vec![0.0; M::MEASURES.len()];
-    model.measure_bounds(&vec![0.0; ns], &vec![0.0; M::NW], &mut bounds);
+    let mut bounds = vec![0.0; model.measure_names().len()];
+    model.measure_bounds(&vec![0.0; ns], &vec![0.0; model.nw()], &mut bounds);
     let fine_rk4 = Rk4 {
         steps: spec.steps_per_interval * substeps,
         h: nlp.rk4().h / substeps as f64,
@@ -207,8 +207,8 @@ pub(crate) fn solve_valid<M: Model>(
 
 /// `max |Φ(s_k, v_k, T) − s_{k+1}|` over the intervals.
 fn defects<M: Model>(model: &M, rk4: &Rk4, s: &[Vec<f64>], v: &[Vec<f64>], t: f64) -> f64 {
-    let mut work = Rk4Work::new::<M>();
-    let mut end = vec![0.0; M::NS];
+    let mut work = Rk4Work::new(model);
+    let mut end = vec![0.0; model.ns()];
     let mut worst: f64 = 0.0;
     for k in 0..v.len() {
         rk4.interval(
@@ -239,10 +239,10 @@ pub fn resimulate<M: Model>(
     v: &[Vec<f64>],
     time: f64,
 ) -> Trajectory {
-    let mut work = Rk4Work::new::<M>();
-    let w0 = vec![0.0; M::NW];
+    let mut work = Rk4Work::new(model);
+    let w0 = vec![0.0; model.nw()];
     let measure = |s: &[f64]| {
-        let mut m = vec![0.0; M::MEASURES.len()];
+        let mut m = vec![0.0; model.measure_names().len()];
         model.measures(s, &w0, &mut m);
         m
     };
@@ -253,7 +253,7 @@ pub fn resimulate<M: Model>(
         measures: vec![measure(s0)],
     };
     let mut x = s0.to_vec();
-    let mut end = vec![0.0; M::NS];
+    let mut end = vec![0.0; model.ns()];
     for (k, vk) in v.iter().enumerate() {
         let t0 = k as f64 * rk4.steps as f64 * dt;
         rk4.interval(

@@ -58,20 +58,20 @@ pub struct MultipleShooting<'m, M: Model> {
 
 /// Index helpers of the variable vector.
 impl<M: Model> MultipleShooting<'_, M> {
-    fn stride() -> usize {
-        M::NS + M::NQ
+    fn stride(&self) -> usize {
+        self.model.ns() + self.model.nq()
     }
     /// First index of s_k.
-    pub fn s(k: usize) -> usize {
-        k * Self::stride()
+    pub fn s(&self, k: usize) -> usize {
+        k * self.stride()
     }
     /// First index of v_k.
-    pub fn v(k: usize) -> usize {
-        k * Self::stride() + M::NS
+    pub fn v(&self, k: usize) -> usize {
+        k * self.stride() + self.model.ns()
     }
     /// Index of T.
     pub fn t(&self) -> usize {
-        self.spec.intervals * Self::stride() + M::NS
+        self.spec.intervals * self.stride() + self.model.ns()
     }
     /// Path-constraint rows at node k: none at the fixed start, the pieces
     /// at interior nodes, and the bounds too when soft.
@@ -127,7 +127,7 @@ impl<M: Model> MultipleShooting<'_, M> {
             }
         }
         let row = n_eq + self.first_row(self.spec.intervals);
-        let s_n = Self::s(self.spec.intervals);
+        let s_n = self.s(self.spec.intervals);
         for (j, &(i, target, weight)) in self.soft_target.iter().enumerate() {
             let excess = weight * (x[s_n + i] - target);
             let sigma = x[self.target_slack(j)];
@@ -156,7 +156,7 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             steps: spec.steps_per_interval,
             h: 1.0 / (spec.intervals * spec.steps_per_interval) as f64,
         };
-        let np = n_params::<M>();
+        let np = n_params(model);
         MultipleShooting {
             model,
             traces: vec![Trace::default(); spec.intervals],
@@ -167,9 +167,9 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
             rows: PathRows::new(model, &spec),
             spec,
             rk4,
-            work: Rk4Work::new::<M>(),
-            sens: vec![0.0; M::NS * np],
-            x_end: vec![0.0; M::NS],
+            work: Rk4Work::new(model),
+            sens: vec![0.0; model.ns() * np],
+            x_end: vec![0.0; model.ns()],
         }
     }
 
@@ -210,8 +210,8 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     pub fn warm_start(&mut self, guess: Guess) {
         assert!(
             guess.s().len() == self.spec.intervals + 1
-                && guess.s().iter().all(|s| s.len() == M::NS)
-                && guess.v().iter().all(|v| v.len() == M::NQ),
+                && guess.s().iter().all(|s| s.len() == self.model.ns())
+                && guess.v().iter().all(|v| v.len() == self.model.nq()),
             "a guess made for another problem"
         );
         self.guess = Some(guess);
@@ -230,8 +230,12 @@ impl<'m, M: Model> MultipleShooting<'m, M> {
     /// The node states s₀…s_N, controls v₀…v_{N−1} and T of a point x.
     pub fn unpack(&self, x: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, f64) {
         let n = self.spec.intervals;
-        let s = (0..=n).map(|k| x[Self::s(k)..][..M::NS].to_vec()).collect();
-        let v = (0..n).map(|k| x[Self::v(k)..][..M::NQ].to_vec()).collect();
+        let s = (0..=n)
+            .map(|k| x[self.s(k)..][..self.model.ns()].to_vec())
+            .collect();
+        let v = (0..n)
+            .map(|k| x[self.v(k)..][..self.model.nq()].to_vec())
+            .collect();
         (s, v, x[self.t()])
     }
 }
@@ -242,7 +246,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn n_eq(&self) -> usize {
-        self.spec.intervals * M::NS
+        self.spec.intervals * self.model.ns()
     }
 
     fn n_ineq(&self) -> usize {
@@ -250,11 +254,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn bounds(&self, lb: &mut [f64], ub: &mut [f64]) {
-        let (nq, sp) = (M::NQ, &self.spec);
+        let (nq, sp) = (self.model.nq(), &self.spec);
         let state = sp.state_bounds();
         let backoffs = sp.backoffs.as_ref();
         for k in 0..=sp.intervals {
-            let s = Self::s(k);
+            let s = self.s(k);
             let sample = backoffs.map(|b| &b.states[k * sp.steps_per_interval]);
             // Soft interior nodes hold their bounds as rows (node N has none).
             let as_rows = self.soft.is_some() && k < sp.intervals && self.node_rows(k) > 0;
@@ -268,11 +272,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             if k < sp.intervals {
                 for i in 0..nq {
                     let d = backoffs.map_or(0.0, |b| b.inputs[k][i]);
-                    (lb[Self::v(k) + i], ub[Self::v(k) + i]) = narrowed(sp.v[i], d);
+                    (lb[self.v(k) + i], ub[self.v(k) + i]) = narrowed(sp.v[i], d);
                 }
             }
         }
-        let target = (self.soft_target.is_empty()).then_some((Self::s(sp.intervals), &sp.target));
+        let target = (self.soft_target.is_empty()).then_some((self.s(sp.intervals), &sp.target));
         for (first, fixed) in std::iter::once((0, &sp.initial)).chain(target) {
             for (i, value) in fixed.iter().enumerate() {
                 if let Some(v) = *value {
@@ -293,18 +297,18 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     fn initial_guess(&self, x: &mut [f64]) {
         if let Some(g) = &self.guess {
             for (k, s) in g.s().iter().enumerate() {
-                x[Self::s(k)..][..M::NS].copy_from_slice(s);
+                x[self.s(k)..][..self.model.ns()].copy_from_slice(s);
             }
             for (k, v) in g.v().iter().enumerate() {
-                x[Self::v(k)..][..M::NQ].copy_from_slice(v);
+                x[self.v(k)..][..self.model.nq()].copy_from_slice(v);
             }
             x[self.t()] = g.time();
             x[self.t() + 1..].fill(0.0);
             return;
         }
         let sp = &self.spec;
-        let (nq, n) = (M::NQ, sp.intervals as f64);
-        let [_, velocities, u] = crate::model::state_parts::<M>();
+        let (nq, n) = (self.model.nq(), sp.intervals as f64);
+        let [_, velocities, u] = crate::model::state_parts(self.model);
         let ends: Vec<(f64, f64)> = sp
             .initial
             .iter()
@@ -314,15 +318,15 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         for k in 0..=sp.intervals {
             let a = k as f64 / n;
             for (i, (s0, s1)) in ends.iter().enumerate() {
-                x[Self::s(k) + i] = (1.0 - a) * s0 + a * s1;
+                x[self.s(k) + i] = (1.0 - a) * s0 + a * s1;
             }
             for i in velocities.clone() {
-                x[Self::s(k) + i] = 0.0;
+                x[self.s(k) + i] = 0.0;
             }
             if k < sp.intervals {
                 for i in 0..nq {
                     let (u0, u1) = ends[u.start + i];
-                    x[Self::v(k) + i] = (u1 - u0) / sp.initial_time;
+                    x[self.v(k) + i] = (u1 - u0) / sp.initial_time;
                 }
             }
         }
@@ -340,21 +344,21 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        let (ns, nq) = (M::NS, M::NQ);
+        let (ns, nq) = (self.model.ns(), self.model.nq());
         let t = self.t();
         let mut e = Vec::new();
-        let shooting_cols = |k: usize| (Self::s(k)..Self::s(k) + ns + nq).chain(std::iter::once(t));
+        let shooting_cols = |k: usize| (self.s(k)..self.s(k) + ns + nq).chain(std::iter::once(t));
         for k in 0..self.spec.intervals {
             for i in 0..ns {
                 e.extend(shooting_cols(k).map(|c| (k * ns + i, c)));
-                e.push((k * ns + i, Self::s(k + 1) + i));
+                e.push((k * ns + i, self.s(k + 1) + i));
             }
         }
         let n_eq = self.n_eq();
         for k in 0..self.spec.intervals {
             let mut row = n_eq + self.first_row(k);
             for _ in 0..self.node_rows(k) {
-                e.extend((Self::s(k)..Self::s(k) + ns).map(|c| (row, c)));
+                e.extend((self.s(k)..self.s(k) + ns).map(|c| (row, c)));
                 row += 1;
             }
             for _ in self.node_rows(k)..self.rows_per_interval(k) {
@@ -371,7 +375,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             }
         }
         let row = n_eq + self.first_row(self.spec.intervals);
-        let s_n = Self::s(self.spec.intervals);
+        let s_n = self.s(self.spec.intervals);
         for (j, &(i, _, _)) in self.soft_target.iter().enumerate() {
             for side in [row + 2 * j, row + 2 * j + 1] {
                 e.extend([(side, s_n + i), (side, self.target_slack(j))]);
@@ -381,8 +385,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn constraints(&mut self, x: &[f64], values: &mut [f64], mut jacobian: Option<&mut [f64]>) {
-        let (ns, nq) = (M::NS, M::NQ);
-        let np = n_params::<M>();
+        let (ns, nq) = (self.model.ns(), self.model.nq());
+        let np = n_params(self.model);
         let t = x[self.t()];
         let n_eq = self.n_eq();
         // Jacobian entries are written in `jacobian_structure` order: first
@@ -393,8 +397,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
         let step_rows = self.step_rows();
         self.work.record = jacobian.is_some();
         for k in 0..self.spec.intervals {
-            let s_k = &x[Self::s(k)..Self::s(k) + ns];
-            let v_k = &x[Self::v(k)..Self::v(k) + nq];
+            let s_k = &x[self.s(k)..self.s(k) + ns];
+            let v_k = &x[self.v(k)..self.v(k) + nq];
             let mut row = n_eq + self.first_row(k);
             let node_rows = self.node_rows(k);
             if node_rows > 0 {
@@ -447,7 +451,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             if self.work.record {
                 self.work.swap_trace(&mut self.traces[k]);
             }
-            let s_next = &x[Self::s(k + 1)..Self::s(k + 1) + ns];
+            let s_next = &x[self.s(k + 1)..self.s(k + 1) + ns];
             for i in 0..ns {
                 values[k * ns + i] = self.x_end[i] - s_next[i];
             }
@@ -473,8 +477,8 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     /// ([`Rk4::lagrangian_hessian`]), plus the generated constraint Hessians
     /// at the node.
     fn lagrangian_hessians(&mut self, x: &[f64], z: &[f64], blocks: &mut [Vec<f64>]) -> bool {
-        let ns = M::NS;
-        let np = n_params::<M>();
+        let ns = self.model.ns();
+        let np = n_params(self.model);
         let t = x[self.t()];
         let n_eq = self.n_eq();
         if self.traced_x != x {
@@ -487,7 +491,7 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
             let block = &mut blocks[k];
             block.clear();
             block.resize(np * np, 0.0);
-            let s_k = &x[Self::s(k)..Self::s(k) + ns];
+            let s_k = &x[self.s(k)..self.s(k) + ns];
             let first = n_eq + self.first_row(k);
             let node_rows = self.node_rows(k);
             if node_rows > 0 {
@@ -520,11 +524,11 @@ impl<M: Model> Nlp for MultipleShooting<'_, M> {
     }
 
     fn elements(&self) -> Vec<Element> {
-        let (ns, nq) = (M::NS, M::NQ);
+        let (ns, nq) = (self.model.ns(), self.model.nq());
         let n_eq = self.n_eq();
         (0..self.spec.intervals)
             .map(|k| {
-                let mut vars: Vec<usize> = (Self::s(k)..Self::s(k) + ns + nq).collect();
+                let mut vars: Vec<usize> = (self.s(k)..self.s(k) + ns + nq).collect();
                 vars.push(self.t());
                 let first = n_eq + self.first_row(k);
                 let constraints = (k * ns..(k + 1) * ns)

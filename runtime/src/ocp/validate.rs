@@ -17,11 +17,11 @@ impl OcpSpec {
     /// when the spec can be solved.
     pub fn problems<M: Model>(&self, model: &M) -> Vec<SpecError> {
         let mut found = Vec::new();
-        let parts = state_parts::<M>();
+        let parts = state_parts(model);
         let states = [("initial", &self.initial), ("target", &self.target)];
         for (name, s) in states {
             let what = "entries (one per state component)";
-            if check::length(&mut found, name, s.len(), M::NS, what) {
+            if check::length(&mut found, name, s.len(), model.ns(), what) {
                 for (part, range) in check::STATE_PARTS.iter().zip(&parts) {
                     let part_entries = &s[range.clone()];
                     let field = format!("{name}.{part}");
@@ -33,8 +33,8 @@ impl OcpSpec {
         let kinds = [
             ("theta", &self.theta, parts[0].len()),
             ("theta_dot", &self.theta_dot, parts[1].len()),
-            ("u", &self.u, M::NQ),
-            ("v", &self.v, M::NQ),
+            ("u", &self.u, model.nq()),
+            ("v", &self.v, model.nq()),
         ];
         for (field, bounds, n) in kinds {
             check::bounds(&mut found, field, bounds, n);
@@ -62,9 +62,14 @@ impl OcpSpec {
             );
             let intervals = (self.intervals, "rows (one per interval)");
             let sizes = [
-                ("backoffs.pieces", &b.pieces, samples, M::CONSTRAINTS.len()),
-                ("backoffs.states", &b.states, samples, M::NS),
-                ("backoffs.inputs", &b.inputs, intervals, M::NQ),
+                (
+                    "backoffs.pieces",
+                    &b.pieces,
+                    samples,
+                    model.piece_names().len(),
+                ),
+                ("backoffs.states", &b.states, samples, model.ns()),
+                ("backoffs.inputs", &b.inputs, intervals, model.nq()),
             ];
             for (field, rows, (n, rows_are), width) in sizes {
                 check::rows(&mut found, field, rows, (n, width), (rows_are, "entries"));

@@ -32,11 +32,11 @@ impl Rk4 {
         mut path: impl FnMut(usize, &[f64]) -> Option<(Vec<f64>, Vec<f64>)>,
         out: &mut [f64],
     ) {
-        let (ns, nt) = (M::NS, M::NS + M::NQ);
+        let (ns, nt) = (m.ns(), m.ns() + m.nq());
         let mut ode = NominalOde::new(m);
         self.integrated_hessian(
             &mut ode,
-            &vec![0.0; M::NQ],
+            &vec![0.0; m.nq()],
             t,
             lambda,
             trace,

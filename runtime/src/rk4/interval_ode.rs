@@ -41,29 +41,29 @@ pub struct NominalOde<'m, M: Model> {
 impl<'m, M: Model> NominalOde<'m, M> {
     /// The nominal ODE of `model`.
     pub fn new(model: &'m M) -> Self {
-        let nz = M::NS + M::NW;
+        let nz = model.ns() + model.nw();
         NominalOde {
             model,
-            w0: vec![0.0; M::NW],
-            a: vec![0.0; M::NS * M::NS],
-            hess: vec![0.0; M::HESSIAN_ROWS.len() * nz * nz],
+            w0: vec![0.0; model.nw()],
+            a: vec![0.0; model.ns() * model.ns()],
+            hess: vec![0.0; model.hessian_rows().len() * nz * nz],
         }
     }
 }
 
 impl<M: Model> IntervalOde for NominalOde<'_, M> {
     fn nx(&self) -> usize {
-        M::NS
+        self.model.ns()
     }
 
     fn np(&self) -> usize {
-        M::NQ
+        self.model.nq()
     }
 
     fn rate(&mut self, x: &[f64], v: &[f64], out: &mut [f64]) {
         self.model.dynamics(x, &self.w0, out);
-        let u0 = M::NS - M::NQ;
-        for i in 0..M::NQ {
+        let u0 = self.model.ns() - self.model.nq();
+        for i in 0..self.model.nq() {
             out[u0 + i] += v[i];
         }
     }
@@ -72,7 +72,7 @@ impl<M: Model> IntervalOde for NominalOde<'_, M> {
     /// are 9×9 and 9×13 (a general GEMM's dispatch costs more than the
     /// arithmetic) and A is sparse (the θ and u rows are structurally trivial).
     fn tangents(&mut self, x: &[f64], _v: &[f64], s: &[f64], nc: usize, out: &mut [f64]) {
-        let ns = M::NS;
+        let ns = self.model.ns();
         self.model.jac_s(x, &self.w0, &mut self.a);
         out[..ns * nc].fill(0.0);
         for i in 0..ns {
@@ -85,28 +85,28 @@ impl<M: Model> IntervalOde for NominalOde<'_, M> {
                 }
             }
         }
-        let u0 = ns - M::NQ;
-        for i in 0..M::NQ {
+        let u0 = ns - self.model.nq();
+        for i in 0..self.model.nq() {
             out[(u0 + i) * nc + ns + i] += 1.0;
         }
     }
 
     fn adjoint(&mut self, x: &[f64], _v: &[f64], kbar: &[f64], gx: &mut [f64], gv: &mut [f64]) {
-        let ns = M::NS;
+        let ns = self.model.ns();
         self.model.jac_s(x, &self.w0, &mut self.a);
         for j in 0..ns {
             gx[j] = (0..ns).map(|i| self.a[i * ns + j] * kbar[i]).sum();
         }
-        gv.copy_from_slice(&kbar[ns - M::NQ..]);
+        gv.copy_from_slice(&kbar[ns - self.model.nq()..]);
     }
 
     /// `Σᵣ k̄ᵣ ∇²_s fᵣ` in the s-block (F is linear in v).
     fn weighted_hessian(&mut self, x: &[f64], _v: &[f64], kbar: &[f64], out: &mut [f64]) {
-        let (ns, nz) = (M::NS, M::NS + M::NW);
-        let nt = ns + M::NQ;
+        let (ns, nz) = (self.model.ns(), self.model.ns() + self.model.nw());
+        let nt = ns + self.model.nq();
         out.fill(0.0);
         self.model.hessians(x, &self.w0, &mut self.hess);
-        for (b, &r) in M::HESSIAN_ROWS.iter().enumerate() {
+        for (b, &r) in self.model.hessian_rows().iter().enumerate() {
             let w = kbar[r];
             if w != 0.0 {
                 for i in 0..ns {

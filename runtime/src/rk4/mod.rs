@@ -65,15 +65,15 @@ pub struct Rk4 {
     pub h: f64,
 }
 
-/// Number of sensitivity columns: `NS + NQ + 1` (x₀, v, T).
-pub fn n_params<M: Model>() -> usize {
-    M::NS + M::NQ + 1
+/// Number of sensitivity columns: `ns + nq + 1` (x₀, v, T).
+pub fn n_params<M: Model>(model: &M) -> usize {
+    model.ns() + model.nq() + 1
 }
 
 impl Rk4Work {
-    /// Scratch space for the nominal ODE of model `M`.
-    pub fn new<M: Model>() -> Self {
-        Self::with_dims(M::NS, M::NQ)
+    /// Scratch space for the nominal ODE of `model`.
+    pub fn new<M: Model>(model: &M) -> Self {
+        Self::with_dims(model.ns(), model.nq())
     }
 
     /// Scratch space for an [`IntervalOde`] with `nx` states and `np`

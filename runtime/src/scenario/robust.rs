@@ -139,7 +139,7 @@ impl Scenario {
             );
             return Err(errors.finish().unwrap_err());
         };
-        let (ns, nw) = (M::NS, M::NW);
+        let (ns, nw) = (model.ns(), model.nw());
         let disturbance = errors.matrix("robust.disturbance", &r.disturbance, nw);
         let terminal = errors.matrix("robust.terminal", &r.terminal, ns);
         let epsilon = |e: f64| e > 0.0 && e.is_finite();
@@ -183,7 +183,7 @@ impl Scenario {
         };
         // The settings' checks, placed at the table's keys; Q(0) = εI is
         // checked as ε above, the LQR's terminal weights are its state weights.
-        settings.report::<M>(&mut errors, |field| match field {
+        settings.report(model, &mut errors, |field| match field {
             "initial_shape" | "lqr.terminal" => None,
             "lqr.state" => Some("robust.lqr_state".into()),
             "lqr.input" => Some("robust.lqr_input".into()),

@@ -49,8 +49,8 @@ impl Scenario {
 
     fn resolve_unrestored<M: Model>(&self, model: &mut M) -> Result<OcpSpec, ScenarioError> {
         let mut errors = Errors::new(self.origin.as_ref());
-        let nq = M::NQ;
-        let parts = state_parts::<M>();
+        let nq = model.nq();
+        let parts = state_parts(model);
         let (n_theta, n_theta_dot) = (parts[0].len(), parts[1].len());
 
         for (name, &value) in &self.parameters {
@@ -58,12 +58,12 @@ impl Scenario {
             if !value.is_finite() {
                 errors.report(field, Problem::NotFinite(value));
             } else if !model.params_mut().set_by_name(name, value) {
-                let known = <M::Params as Parameters>::NAMES.join(", ");
+                let known = model.params().names().join(", ");
                 errors.at_key(
                     field,
                     format!(
                         "the model {} has no parameter `{name}` (its parameters: {known})",
-                        M::NAME
+                        model.name()
                     ),
                 );
             }
@@ -79,12 +79,12 @@ impl Scenario {
             }
             match &state.u {
                 Torque::Values(u) => entries(&mut errors, "u", u, nq),
-                Torque::GravityHolding if !M::MECHANICAL => errors.at_value(
+                Torque::GravityHolding if !model.mechanical() => errors.at_value(
                     format!("{name}.u"),
                     format!(
                         "\"gravity-holding\" needs a mechanism, but {} has explicit \
                          dynamics: give u as a list",
-                        M::NAME
+                        model.name()
                     ),
                 ),
                 Torque::GravityHolding => {}
@@ -221,8 +221,8 @@ impl<'a> Errors<'a> {
         name: &str,
         state: &BoundaryState,
     ) -> Vec<Option<f64>> {
-        let [theta, velocities, u] = state_parts::<M>();
-        let mut s = vec![Some(0.0); M::NS];
+        let [theta, velocities, u] = state_parts(model);
+        let mut s = vec![Some(0.0); model.ns()];
         s[theta].copy_from_slice(&state.theta);
         if let Some(theta_dot) = &state.theta_dot {
             s[velocities].copy_from_slice(theta_dot);

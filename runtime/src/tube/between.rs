@@ -55,7 +55,7 @@ pub struct Rise {
 /// The rise of every row of `tube` (the tube of `law`, the same number of
 /// samples in each of its intervals) between its samples.
 pub fn rise<M: Model>(model: &M, tube: &Tube, law: &[IntervalFeedback]) -> Rise {
-    let (ns, nc) = (M::NS, M::CONSTRAINTS.len());
+    let (ns, nc) = (model.ns(), model.piece_names().len());
     let samples = tube.q.len();
     let mut rise = Rise {
         states: vec![vec![0.0; ns]; samples],
@@ -113,21 +113,21 @@ struct StepRise {
 
 impl<'m, M: Model> TubeRows<'m, M> {
     fn new(model: &'m M, disturbance: &[f64]) -> Self {
-        let layout = TubeLayout::of::<M>();
+        let layout = TubeLayout::of(model);
         TubeRows {
             model,
             layout,
-            ode: TubeOde::new(model, disturbance, &vec![1.0; M::NS]),
+            ode: TubeOde::new(model, disturbance, &vec![1.0; model.ns()]),
             centre: NominalOde::new(model),
             work: Rk4Work::with_dims(layout.nx(), layout.np()),
-            w0: vec![0.0; M::NW],
-            jac: vec![0.0; M::CONSTRAINTS.len() * M::NS],
+            w0: vec![0.0; model.nw()],
+            jac: vec![0.0; model.piece_names().len() * model.ns()],
         }
     }
 
     /// The rise of step j of `tube` under `interval`, its interval of the law.
     fn step_rise(&mut self, tube: &Tube, j: usize, interval: &IntervalFeedback) -> StepRise {
-        let (l, ns, nc) = (self.layout, M::NS, M::CONSTRAINTS.len());
+        let (l, ns, nc) = (self.layout, self.model.ns(), self.model.piece_names().len());
         let dt = tube.t[j + 1] - tube.t[j];
         let mut p = vec![0.0; l.np()];
         p[..l.nv].copy_from_slice(&interval.v_ref);
@@ -182,7 +182,7 @@ impl<'m, M: Model> TubeRows<'m, M> {
 
     /// The rows at tube point x = (q, Q packed) under control v.
     fn rows_at(&mut self, x: &[f64], v: &[f64]) -> RowsAt {
-        let (ns, nc) = (M::NS, M::CONSTRAINTS.len());
+        let (ns, nc) = (self.model.ns(), self.model.piece_names().len());
         let q = &x[..ns];
         let mut shape = vec![0.0; ns * ns];
         unpack(ns, &x[ns..], &mut shape);

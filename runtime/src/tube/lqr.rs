@@ -35,11 +35,11 @@ pub fn lqr_gains<M: Model>(
     steps_per_interval: usize,
     weights: &LqrWeights,
 ) -> Vec<Vec<f64>> {
-    let (n, m) = (M::NS, M::NQ);
+    let (n, m) = (model.ns(), model.nq());
     let u0 = n - m;
     let jac = |s: &[f64]| {
         let mut a = vec![0.0; n * n];
-        model.jac_s(s, &vec![0.0; M::NW], &mut a);
+        model.jac_s(s, &vec![0.0; model.nw()], &mut a);
         a
     };
     // −Ṗ as a function of P and A.

@@ -41,12 +41,12 @@ pub struct TubeLayout {
 }
 
 impl TubeLayout {
-    /// The layout of model `M`.
-    pub fn of<M: Model>() -> Self {
+    /// The layout of `model`.
+    pub fn of<M: Model>(model: &M) -> Self {
         TubeLayout {
-            ns: M::NS,
-            nv: M::NQ,
-            nw: M::NW,
+            ns: model.ns(),
+            nv: model.nq(),
+            nw: model.nw(),
         }
     }
     /// Tube state size `n + n(n+1)/2`.
@@ -113,7 +113,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
     /// The tube ODE for `Q_w` (NW × NW, row-major) and the scales `d` (NS,
     /// positive) of `Q = D Q̃ D`, `K̃ = K D`; Ω = 0 until [`Self::set_omega`].
     pub fn new(model: &'m M, qw: &[f64], d: &[f64]) -> Self {
-        let layout = TubeLayout::of::<M>();
+        let layout = TubeLayout::of(model);
         assert_eq!(qw.len(), layout.nw * layout.nw, "Q_w is NW × NW");
         assert_eq!(d.len(), layout.ns, "one scale per state");
         TubeOde {
@@ -221,7 +221,7 @@ impl<'m, M: Model> TubeOde<'m, M> {
         if !at.hess_ready {
             let (n, nw) = (self.layout.ns, self.layout.nw);
             at.hess
-                .resize(M::HESSIAN_ROWS.len() * (n + nw) * (n + nw), 0.0);
+                .resize(self.model.hessian_rows().len() * (n + nw) * (n + nw), 0.0);
             self.model.hessians(&x[..n], &vec![0.0; nw], &mut at.hess);
             at.hess_ready = true;
         }
@@ -248,7 +248,9 @@ impl<'m, M: Model> TubeOde<'m, M> {
         let p = matmul(&w, &at.q, n, n, n);
         let wb = matmul(&w, &at.bs, n, n, nw);
         let wbq = matmul(&wb, &self.qw, n, nw, nw);
-        let z = M::HESSIAN_ROWS
+        let z = self
+            .model
+            .hessian_rows()
             .iter()
             .map(|&i| {
                 let mut z: Vec<f64> = (0..n)
@@ -328,7 +330,7 @@ impl<M: Model> IntervalOde for TubeOde<'_, M> {
             // dM = D⁻¹ dA D + D⁻¹ G dK̃ and dB̃ = D⁻¹ dB, dA, dB from ∇²f·dq.
             dm.fill(0.0);
             dbs.fill(0.0);
-            for (b, &i) in M::HESSIAN_ROWS.iter().enumerate() {
+            for (b, &i) in self.model.hessian_rows().iter().enumerate() {
                 let h = &at.hess[b * nz * nz..(b + 1) * nz * nz];
                 for j in 0..nz {
                     let v: f64 = (0..n).map(|k| h[j * nz + k] * dq[k]).sum();
@@ -443,7 +445,7 @@ impl<M: Model> IntervalOde for TubeOde<'_, M> {
             }
         };
         // qq: Σ k̄ᵣ∇²fᵣ + Σᵢ D_{zᵢ}∇²fᵢ (third order, by Dual) + the B·B term.
-        let rows = M::HESSIAN_ROWS;
+        let rows = self.model.hessian_rows();
         let mut dual_h = vec![Dual::default(); rows.len() * nz * nz];
         let mut third = vec![0.0; n * n];
         for (b, z) in wt.z.iter().enumerate() {

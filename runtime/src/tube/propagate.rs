@@ -9,7 +9,7 @@
 //! inflated by `(1 + β)`, which covers the tubes between the two ends. If
 //! the corrected end leaves the inflated end it was bounded on, it is
 //! bounded in turn and the step corrected again. The end's bounds are the
-//! next step's start bounds when they cover its inflated start ([`CARRY`]).
+//! next step's start bounds when they cover its inflated start (`CARRY`).
 //! λ and κ are given per interval (a solution of (14)) or follow the weighted
 //! trace rule, which minimises the weighted trace of Q̇ at each instant:
 //! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
@@ -111,7 +111,7 @@ pub fn propagate<M: Model>(
     q0: &[f64],
     law: &[IntervalFeedback],
 ) -> Result<Tube, PropagationError> {
-    let l = TubeLayout::of::<M>();
+    let l = TubeLayout::of(model);
     let n = l.ns;
     let ones = vec![1.0; n];
     let mut ode = TubeOde::new(model, &settings.disturbance, &ones);
@@ -310,7 +310,7 @@ fn inflated_bounds<M: Model>(
 
 /// λ and κ of the weighted trace rule at tube state `x` (Q unscaled).
 fn trace_rule<M: Model>(model: &M, settings: &Propagation, x: &[f64], omega: &[f64]) -> (f64, f64) {
-    let (n, nw) = (M::NS, M::NW);
+    let (n, nw) = (model.ns(), model.nw());
     let w = &settings.trace_weights;
     let mut full = vec![0.0; n * n];
     unpack(n, &x[n..], &mut full);

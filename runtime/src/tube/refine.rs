@@ -104,7 +104,7 @@ pub fn refine<M: Model>(
         let result = sqp::solve(&mut nlp, &refine.sqp, &mut log);
         let (law, rates) = nlp.law(&result.x);
         let time = result.x[nlp.t()];
-        let s0 = &result.x[nlp.x(0)..nlp.x(0) + M::NS];
+        let s0 = &result.x[nlp.x(0)..nlp.x(0) + model.ns()];
         let checked = verify(model, spec, settings, s0, time, &law, Some(rates.clone()));
         let entry = OmegaIteration {
             iteration,

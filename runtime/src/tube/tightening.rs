@@ -71,11 +71,11 @@ pub struct RowMargins {
 }
 
 impl RowMargins {
-    /// No margins for model `M`.
-    pub fn zero<M: Model>() -> Self {
+    /// No margins for `model`.
+    pub fn zero<M: Model>(model: &M) -> Self {
         RowMargins {
-            pieces: vec![0.0; M::CONSTRAINTS.len()],
-            states: vec![0.0; M::NS],
+            pieces: vec![0.0; model.piece_names().len()],
+            states: vec![0.0; model.ns()],
         }
     }
 }
@@ -91,7 +91,7 @@ impl<'m, M: Model> Tightening<'m, M> {
         state: &[(f64, f64)],
         piece_scale: &[f64],
     ) -> Self {
-        let layout = TubeLayout::of::<M>();
+        let layout = TubeLayout::of(model);
         let mut rows = Vec::new();
         for (i, (lo, hi)) in input.iter().enumerate() {
             if hi.is_finite() {
@@ -109,7 +109,7 @@ impl<'m, M: Model> Tightening<'m, M> {
                 rows.push(TubeRow::StateLower(j));
             }
         }
-        rows.extend((0..M::CONSTRAINTS.len()).map(TubeRow::Piece));
+        rows.extend((0..model.piece_names().len()).map(TubeRow::Piece));
         Tightening {
             model,
             layout,
@@ -118,7 +118,7 @@ impl<'m, M: Model> Tightening<'m, M> {
             input: input.to_vec(),
             state: state.to_vec(),
             piece_scale: piece_scale.to_vec(),
-            margins: RowMargins::zero::<M>(),
+            margins: RowMargins::zero(model),
         }
     }
 
@@ -238,7 +238,7 @@ impl<'m, M: Model> Tightening<'m, M> {
         let (n, nx) = (l.ns, l.nx());
         let nt = nx + l.np();
         out.fill(0.0);
-        let mut piece_weights = vec![0.0; M::CONSTRAINTS.len()];
+        let mut piece_weights = vec![0.0; self.model.piece_names().len()];
         for (r, row) in self.rows[range].iter().enumerate() {
             if mu[r] == 0.0 {
                 continue;
@@ -322,7 +322,7 @@ impl<'m, M: Model> Tightening<'m, M> {
         let l = self.layout;
         let (n, nw, nx) = (l.ns, l.nw, l.nx());
         let nz = n + nw;
-        let nc = M::CONSTRAINTS.len();
+        let nc = self.model.piece_names().len();
         let q = &x[..n];
         let w0 = vec![0.0; nw];
         let mut c = vec![0.0; nc];
@@ -378,7 +378,7 @@ impl<'m, M: Model> Tightening<'m, M> {
         let (n, nw, nx) = (l.ns, l.nw, l.nx());
         let nt = nx + l.np();
         let nz = n + nw;
-        let nc = M::CONSTRAINTS.len();
+        let nc = self.model.piece_names().len();
         if weights.iter().all(|w| *w == 0.0) {
             return;
         }

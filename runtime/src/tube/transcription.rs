@@ -81,7 +81,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
     /// Transcribes `spec` for `model`; `piece_scale` holds 1/β per
     /// constraint piece. Ω is zero until [`Self::set_omega`].
     pub fn new(model: &'m M, spec: RobustSpec, piece_scale: &[f64]) -> Self {
-        let layout = TubeLayout::of::<M>();
+        let layout = TubeLayout::of(model);
         let n = layout.ns;
         let d: Vec<f64> = (0..n).map(|i| spec.terminal[i * n + i].sqrt()).collect();
         let sp = &spec.nominal;
@@ -93,7 +93,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
             h: 1.0 / (sp.intervals * steps) as f64,
         };
         let zero_n = vec![vec![vec![0.0; n * n]; steps]; sp.intervals];
-        let zero_margins = vec![vec![RowMargins::zero::<M>(); steps + 1]; sp.intervals];
+        let zero_margins = vec![vec![RowMargins::zero(model); steps + 1]; sp.intervals];
         TubeShooting {
             model,
             ode: TubeOde::new(model, &spec.disturbance, &d),
@@ -102,7 +102,7 @@ impl<'m, M: Model> TubeShooting<'m, M> {
             work: Rk4Work::with_dims(layout.nx(), layout.np()),
             omega_n: zero_n,
             margins: zero_margins,
-            final_margins: RowMargins::zero::<M>(),
+            final_margins: RowMargins::zero(model),
             traces: vec![Trace::default(); sp.intervals],
             traced_x: Vec::new(),
             guess: None,

@@ -7,15 +7,15 @@ use crate::Model;
 use crate::ocp::check::{self, Report, SpecError};
 
 impl ZeroOrderSettings {
-    /// Every problem of the settings for a model `M`, in field order: Q_w
-    /// (NW × NW), Q(0) and Q_T (NS × NS) symmetric positive definite,
+    /// Every problem of the settings for `model`, in field order: Q_w
+    /// (nw × nw), Q(0) and Q_T (ns × ns) symmetric positive definite,
     /// `0 ≤ β < ∞`, at least one substep and one iteration, rate bounds
     /// `0 < lo ≤ hi < ∞`, positive weights of the sizes the model needs,
     /// `0 < fraction ≤ 1`, `0 ≤ margin < ∞`, `0 < time_tolerance < ∞`.
     /// Empty when the scheme can run.
-    pub fn problems<M: Model>(&self) -> Vec<SpecError> {
+    pub fn problems<M: Model>(&self, model: &M) -> Vec<SpecError> {
         let mut found = Vec::new();
-        self.report::<M>(&mut found, |field| Some(field.to_owned()));
+        self.report(model, &mut found, |field| Some(field.to_owned()));
         found
     }
 
@@ -23,15 +23,16 @@ impl ZeroOrderSettings {
     /// `name(field)`; a field `name` maps to `None` is not checked.
     pub(crate) fn report<M: Model>(
         &self,
+        model: &M,
         r: &mut impl Report,
         name: impl Fn(&'static str) -> Option<String>,
     ) {
-        let (ns, nq) = (M::NS, M::NQ);
+        let (ns, nq) = (model.ns(), model.nq());
         let positive_finite = |v: f64| v > 0.0 && v.is_finite();
         let non_negative_finite = |v: f64| v >= 0.0 && v.is_finite();
         let fraction = |v: f64| v > 0.0 && v <= 1.0;
         let matrices = [
-            ("disturbance", &self.disturbance, M::NW),
+            ("disturbance", &self.disturbance, model.nw()),
             ("initial_shape", &self.initial_shape, ns),
             ("terminal", &self.terminal, ns),
         ];

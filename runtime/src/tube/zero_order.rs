@@ -136,7 +136,7 @@ pub fn solve_zero_order<M: Model>(
 ) -> Result<ZeroOrder, SpecError> {
     check_problem(model, spec, settings)?;
     if let Some(start) = start {
-        start.fits(spec, (M::NS, M::NQ))?;
+        start.fits(spec, (model.ns(), model.nq()))?;
     }
     Ok(solve_checked(model, spec, settings, start, log))
 }
@@ -148,7 +148,7 @@ pub(super) fn check_problem<M: Model>(
     settings: &ZeroOrderSettings,
 ) -> Result<(), SpecError> {
     SpecError::first(spec.problems(model))?;
-    SpecError::first(settings.problems::<M>())
+    SpecError::first(settings.problems(model))
 }
 
 /// [`solve_zero_order`] of a checked problem.
@@ -159,13 +159,13 @@ pub(super) fn solve_checked<M: Model>(
     start: Option<&RobustGuess>,
     mut log: impl FnMut(&ZeroOrderIteration),
 ) -> ZeroOrder {
-    let (ns, nq) = (M::NS, M::NQ);
+    let (ns, nq) = (model.ns(), model.nq());
     let first = start.and_then(|start| first_backoffs(model, spec, settings, start));
     // The T of the solve whose tube tightens the next one, if there was one.
     let mut tightened_from = first
         .as_ref()
         .map(|_| start.expect("a start").centre().time());
-    let mut backoffs = first.unwrap_or_else(|| narrowed_inputs::<M>(spec, settings));
+    let mut backoffs = first.unwrap_or_else(|| narrowed_inputs(model, spec, settings));
     let mut guess: Option<Guess> = start.map(|start| start.centre().clone());
     let mut iterations = Vec::new();
     let end = |status, message: String, iterations, nominal, law, tube| ZeroOrder {
@@ -321,12 +321,12 @@ pub(super) fn solve_checked<M: Model>(
 
 /// The first iteration's backoffs without a start: none on the states and
 /// pieces, the inputs narrowed to `input_fraction · k_L`.
-fn narrowed_inputs<M: Model>(spec: &OcpSpec, settings: &ZeroOrderSettings) -> Backoffs {
+fn narrowed_inputs<M: Model>(model: &M, spec: &OcpSpec, settings: &ZeroOrderSettings) -> Backoffs {
     let samples = spec.intervals * spec.steps_per_interval + 1;
     let half_width = |&(lo, hi): &(f64, f64)| (1.0 - settings.input_fraction) * 0.5 * (hi - lo);
     Backoffs {
-        pieces: vec![vec![0.0; M::CONSTRAINTS.len()]; samples],
-        states: vec![vec![0.0; M::NS]; samples],
+        pieces: vec![vec![0.0; model.piece_names().len()]; samples],
+        states: vec![vec![0.0; model.ns()]; samples],
         inputs: vec![spec.v.iter().map(half_width).collect(); spec.intervals],
     }
 }
@@ -407,10 +407,10 @@ pub fn tube_backoffs<M: Model>(
     tube: &Tube,
     law: &[IntervalFeedback],
 ) -> Backoffs {
-    let (ns, nq) = (M::NS, M::NQ);
-    let nc = M::CONSTRAINTS.len();
+    let (ns, nq) = (model.ns(), model.nq());
+    let nc = model.piece_names().len();
     let steps = spec.steps_per_interval;
-    let w0 = vec![0.0; M::NW];
+    let w0 = vec![0.0; model.nw()];
     let mut cjac = vec![0.0; nc * ns];
     // At nodes only, the steps' interiors are not claimed.
     let rise = match spec.path_constraints {
@@ -469,10 +469,10 @@ pub(super) fn check<M: Model>(
     v_ref: &[Vec<f64>],
     b: &Backoffs,
 ) -> f64 {
-    let (ns, nq) = (M::NS, M::NQ);
+    let (ns, nq) = (model.ns(), model.nq());
     let scale = piece_scales(model);
-    let mut c = vec![0.0; M::CONSTRAINTS.len()];
-    let w0 = vec![0.0; M::NW];
+    let mut c = vec![0.0; model.piece_names().len()];
+    let w0 = vec![0.0; model.nw()];
     let bounds = spec.state_bounds();
     let steps = spec.steps_per_interval;
     let mut worst = f64::NEG_INFINITY;
@@ -555,9 +555,9 @@ fn scaled(b: &Backoffs, factor: f64) -> Backoffs {
 /// tightens then leaves room for its tube's centre to drift from it as this
 /// one's did (the zero-order assumption, as for the backoffs themselves).
 fn widened_by_drift<M: Model>(model: &M, b: &Backoffs, q: &[Vec<f64>], s: &[Vec<f64>]) -> Backoffs {
-    let w0 = vec![0.0; M::NW];
+    let w0 = vec![0.0; model.nw()];
     let pieces = |x: &[f64]| {
-        let mut c = vec![0.0; M::CONSTRAINTS.len()];
+        let mut c = vec![0.0; model.piece_names().len()];
         model.constraints(x, &w0, &mut c);
         c
     };

@@ -10,7 +10,7 @@
 //! satisfy `r(s, w) ∈ E(0, Ω_n) = {x ∈ range Ω_n : xᵀΩ_n⁺x ≤ 1}` for every
 //! `s ∈ E(q, Q)` and `w ∈ W`, and each [`Bounds::omega_c`] entry
 //! `Ω_c ≥ |c(s) − c(q) − ∇c(q)ᵀ(s − q)|` for `s ∈ E(q, Q)` (constraints at
-//! `w = 0`). Rows of f outside `M::HESSIAN_ROWS` are affine in `(s, w)`, so
+//! `w = 0`). Rows of f outside [`Model::hessian_rows`] are affine in `(s, w)`, so
 //! their remainder and bound are 0.
 //!
 //! Everything is computed per component on a [`SmoothMap`] over a product
@@ -77,12 +77,12 @@ impl Default for Bounder {
 pub struct Bounds {
     /// The bounder used.
     pub bounder: Bounder,
-    /// Per row of f (NS): `bᵢ ≥ sup |rᵢ|` (0 outside `M::HESSIAN_ROWS`).
+    /// Per row of f (ns): `bᵢ ≥ sup |rᵢ|` (0 outside [`Model::hessian_rows`]).
     pub row_bounds: Vec<f64>,
     /// `Ω_n` (NS × NS, row-major, diagonal), from `row_bounds` by
     /// [`Bounder::omega`].
     pub omega_n: Vec<f64>,
-    /// Per constraint piece (`M::CONSTRAINTS`): `Ω_c`.
+    /// Per constraint piece ([`Model::piece_names`]): `Ω_c`.
     pub omega_c: Vec<f64>,
 }
 
@@ -203,7 +203,7 @@ impl Bounder {
         Q_w: &[f64],
         memory: &mut Maximisers,
     ) -> Result<Bounds, BoundError> {
-        let (ns, nw) = (M::NS, M::NW);
+        let (ns, nw) = (model.ns(), model.nw());
         for (name, x, n) in [("q", q, ns), ("Q", Q, ns * ns), ("Q_w", Q_w, nw * nw)] {
             if x.len() != n {
                 return Err(BoundError::WrongSize {
@@ -220,14 +220,14 @@ impl Bounder {
             &Dynamics(model),
             &tube_and_w,
             "dynamics row",
-            M::HESSIAN_ROWS,
+            model.hessian_rows(),
             &mut memory.dynamics,
         )?;
         let mut row_bounds = vec![0.0; ns];
-        for (&i, b) in M::HESSIAN_ROWS.iter().zip(rows) {
+        for (&i, b) in model.hessian_rows().iter().zip(rows) {
             row_bounds[i] = b;
         }
-        let pieces: Vec<usize> = (0..M::CONSTRAINTS.len()).collect();
+        let pieces: Vec<usize> = (0..model.piece_names().len()).collect();
         let omega_c = self.rows(
             &ConstraintPieces(model),
             &tube,
