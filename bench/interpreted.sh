@@ -4,15 +4,17 @@
 # in one run: the solve seconds of each (from the JSON the command writes),
 # the wall time with the spec's compilation, and their ratios.
 #
-#   bench/interpreted.sh [RUNS] [COMMAND SCENARIO SPEC]...
+#   bench/interpreted.sh [RUNS [COMMAND SCENARIO SPEC]...]
 #
 # Default: 3 runs each of `nominal` on the case study and on the double
 # integrator. COMMAND is `nominal` or `robust` (robust.json's solve_seconds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-3}
+[[ "$runs" =~ ^[1-9][0-9]*$ ]] || { echo "RUNS must be a positive number, got '$runs'" >&2; exit 2; }
 shift || true
 cases=("$@")
+(( ${#cases[@]} % 3 == 0 )) || { echo "cases come as COMMAND SCENARIO SPEC triples" >&2; exit 2; }
 [ ${#cases[@]} -gt 0 ] || cases=(
   nominal models/youbot_glass.toml models/youbot_glass.vitrum
   nominal models/double_integrator.toml models/double_integrator.vitrum

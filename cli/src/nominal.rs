@@ -4,7 +4,9 @@
 
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name, tidy, write};
-use crate::scenario_file::{ScenarioCommand, load_scenario, model_label, run_on_its_model};
+use crate::scenario_file::{
+    ScenarioCommand, SpecArg, load_scenario, model_label, run_on_its_model,
+};
 use crate::starts::{chosen, parse_starts, print_starts, starts_json};
 use clap::Args;
 use serde_json::{Map, Value, json};
@@ -27,11 +29,8 @@ pub struct NominalArgs {
     /// The scenario file (TOML); default: the built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Solve on the model of this spec file instead of the built-in one the
-    /// scenario names: read at run time and interpreted, nothing compiled
-    /// (slower; for trying out a model while writing it).
-    #[arg(long, value_name = "FILE")]
-    spec: Option<PathBuf>,
+    #[command(flatten)]
+    spec: SpecArg,
     /// Drop the strain constraints (`path_constraints = off`: the θ, θ̇, u
     /// bounds then hold at the nodes only).
     #[arg(long)]
@@ -96,7 +95,7 @@ fn read_guess<M: Model>(model: &M, path: &Path, spec: &OcpSpec) -> Result<Guess,
 /// Runs `vitrum nominal`.
 pub fn run(args: &NominalArgs) -> Result<(), String> {
     let scenario = load_scenario(args.scenario.as_deref())?;
-    run_on_its_model(&scenario, args.spec.as_deref(), args)
+    run_on_its_model(&scenario, args.spec.path.as_deref(), args)
 }
 
 impl ScenarioCommand for NominalArgs {
@@ -123,8 +122,8 @@ fn solve<M: Model>(mut model: M, scenario: &Scenario, args: &NominalArgs) -> Res
 
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
-        "vitrum nominal: {} ({source}), N = {} intervals × {} RK4 steps, path constraints: {}",
-        model_label(scenario, args.spec.as_deref()),
+        "vitrum nominal: {}, scenario {source}, N = {} intervals × {} RK4 steps, path constraints: {}",
+        model_label(&model, scenario, args.spec.path.as_deref()),
         spec.intervals,
         spec.steps_per_interval,
         constraints_name(spec.path_constraints),

@@ -5,7 +5,9 @@
 use crate::figures::{self, Figure, Level, Series};
 use crate::report::{pretty, short, status_name as sqp_status_name, tidy, write};
 use crate::robust_guess::read_start;
-use crate::scenario_file::{ScenarioCommand, load_scenario, model_label, run_on_its_model};
+use crate::scenario_file::{
+    ScenarioCommand, SpecArg, load_scenario, model_label, run_on_its_model,
+};
 use crate::simulate::{summary_json, with_progress};
 use crate::starts::parse_starts;
 use clap::Args;
@@ -34,11 +36,8 @@ pub struct RobustArgs {
     /// built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Solve on the model of this spec file instead of the built-in one the
-    /// scenario names: read at run time and interpreted, nothing compiled
-    /// (slower; for trying out a model while writing it).
-    #[arg(long, value_name = "FILE")]
-    spec: Option<PathBuf>,
+    #[command(flatten)]
+    spec: SpecArg,
     /// Directory for robust.json, robust_tube.csv and the figures.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -73,7 +72,7 @@ pub struct RobustArgs {
 /// Runs `vitrum robust`.
 pub fn run(args: &RobustArgs) -> Result<(), String> {
     let scenario = load_scenario(args.scenario.as_deref())?;
-    run_on_its_model(&scenario, args.spec.as_deref(), args)
+    run_on_its_model(&scenario, args.spec.path.as_deref(), args)
 }
 
 impl ScenarioCommand for RobustArgs {
@@ -97,8 +96,8 @@ fn solve<M: Model + Sync>(
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let source = scenario.source_path().unwrap_or("<scenario>");
     eprintln!(
-        "vitrum robust: {} ({source}), N = {} intervals × {} RK4 steps, zero-order scheme, bounder: {}",
-        model_label(scenario, args.spec.as_deref()),
+        "vitrum robust: {}, scenario {source}, N = {} intervals × {} RK4 steps, zero-order scheme, bounder: {}",
+        model_label(&model, scenario, args.spec.path.as_deref()),
         spec.intervals,
         spec.steps_per_interval,
         bounder_name(&settings.bounder)

@@ -27,27 +27,69 @@ pub trait ScenarioCommand {
 
 /// Runs `command` on the model `scenario` names — or, given `spec`, on the
 /// model of that spec file, read and interpreted at run time (nothing is
-/// compiled; the scenario's `model` is not used). A name that is not a
-/// built-in model's is an error placed at `model = "…"` in the file.
+/// compiled). A scenario's `model` that is not a built-in model's, or
+/// missing without a spec, is an error placed at `model = "…"` in the file;
+/// one that names a built-in other than the spec's model gets a note.
 pub fn run_on_its_model(
     scenario: &Scenario,
     spec: Option<&Path>,
     command: &impl ScenarioCommand,
 ) -> Result<(), String> {
-    if let Some(path) = spec {
-        return command.run(vitrum::Interpreted::from_file(path)?, scenario);
+    let named = scenario.model.as_deref();
+    let unknown = |e: String| scenario.error_at("model", e).to_string();
+    let Some(path) = spec else {
+        let name = named.ok_or_else(|| {
+            unknown(
+                "missing: name a built-in model (`vitrum models` lists them) or pass --spec FILE"
+                    .into(),
+            )
+        })?;
+        return vitrum_models::with_model(name, OnModel { command, scenario })
+            .unwrap_or_else(|e| Err(unknown(e.to_string())));
+    };
+    let model = vitrum::Interpreted::from_file(path)?;
+    if let Some(name) = named {
+        let built_in =
+            vitrum_models::with_model(name, SpecName).map_err(|e| unknown(e.to_string()))?;
+        if built_in != model.name() {
+            eprintln!(
+                "note: the scenario names `{name}` (model {built_in}); solving on {}'s model {}",
+                path.display(),
+                model.name()
+            );
+        }
     }
-    vitrum_models::with_model(&scenario.model, OnModel { command, scenario })
-        .unwrap_or_else(|unknown| Err(scenario.error_at("model", unknown.to_string()).to_string()))
+    command.run(model, scenario)
+}
+
+/// The registry's visitor that gives the spec name of a built-in model.
+struct SpecName;
+
+impl WithModel for SpecName {
+    type Output = String;
+    fn run<M: Model + Clone + 'static>(self, model: M) -> String {
+        model.name().to_owned()
+    }
 }
 
 /// What a command's first line calls its model: the built-in name the
-/// scenario gives, or the spec file it was read from.
-pub fn model_label(scenario: &Scenario, spec: Option<&Path>) -> String {
-    match spec {
-        Some(path) => format!("the spec {} (interpreted)", path.display()),
-        None => scenario.model.clone(),
+/// scenario gives, or the spec's model and file.
+pub fn model_label(model: &impl Model, scenario: &Scenario, spec: Option<&Path>) -> String {
+    match (spec, &scenario.model) {
+        (Some(path), _) => format!("{} (interpreted from {})", model.name(), path.display()),
+        (None, Some(name)) => name.clone(),
+        (None, None) => model.name().to_owned(),
     }
+}
+
+/// The `--spec FILE` of the commands that solve a scenario.
+#[derive(clap::Args)]
+pub struct SpecArg {
+    /// Solve on the model of this spec file instead of the built-in one the
+    /// scenario names: read at run time and interpreted, nothing compiled
+    /// (slower; for trying out a model while writing it). Needs --scenario.
+    #[arg(long = "spec", value_name = "FILE", requires = "scenario")]
+    pub path: Option<std::path::PathBuf>,
 }
 
 /// A [`ScenarioCommand`] with its scenario, as the registry's visitor.

@@ -4,7 +4,6 @@
 
 use std::path::Path;
 use vitrum::Model;
-use vitrum_codegen::Compiled;
 use vitrum_models::WithModel;
 
 /// A model's sizes, names and functions by name: what `eval` needs of any
@@ -64,10 +63,4 @@ pub fn built_in(name: &str) -> Result<ModelView, String> {
 /// file:line:col.
 pub fn spec(path: &Path) -> Result<ModelView, String> {
     Ok(Box::new(vitrum::Interpreted::from_file(path)?))
-}
-
-/// Reads and compiles a spec file and the files it includes; errors are
-/// rendered with file:line:col.
-pub fn compile_file(path: &Path) -> Result<Compiled, String> {
-    vitrum_codegen::compile_file(path, &path.display().to_string()).map_err(|e| e.to_string())
 }

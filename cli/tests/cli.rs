@@ -484,17 +484,27 @@ fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
 
 /// `--spec FILE` solves on that spec's model read at run time: the same
 /// nominal and robust optima as the built-in model compiled from it, to
-/// the bit; a spec that cannot be read, or has an error, is reported at
-/// its file and line.
+/// the bit, also from a scenario that names no model; without a spec such
+/// a scenario is refused, and a spec that cannot be read, or has an error,
+/// is reported with its path (and line).
 #[test]
 fn nominal_and_robust_on_a_spec_read_at_run_time_match_the_built_in() {
     let dir = temp_dir("spec-double-integrator");
     let out = dir.to_str().unwrap();
-    let scenario = ["--scenario", "models/double_integrator.toml", "--out", out];
+    let unnamed = dir.join("unnamed.toml");
+    let text = std::fs::read_to_string("../models/double_integrator.toml").unwrap();
+    assert!(text.contains("model = \"double-integrator\"\n"));
+    std::fs::write(
+        &unnamed,
+        text.replace("model = \"double-integrator\"\n", ""),
+    )
+    .unwrap();
+    let unnamed = unnamed.to_str().unwrap();
     let spec = ["--spec", "models/double_integrator.vitrum"];
     for command in ["nominal", "robust"] {
-        let solve = |extra: &[&str]| {
-            let (ok, stdout, stderr) = vitrum(&[&[command][..], &scenario, extra].concat());
+        let solve = |scenario: &str, extra: &[&str]| {
+            let args = [command, "--scenario", scenario, "--out", out];
+            let (ok, stdout, stderr) = vitrum(&[&args[..], extra].concat());
             assert!(ok, "vitrum {command} {extra:?} failed: {stderr}");
             assert!(stdout.contains("status: solved"), "{stdout}");
             let file = dir.join(format!("{command}.json"));
@@ -502,20 +512,36 @@ fn nominal_and_robust_on_a_spec_read_at_run_time_match_the_built_in() {
                 serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
             json["T"].clone()
         };
-        assert_eq!(solve(&[]), solve(&spec), "{command}");
+        let built_in = solve("models/double_integrator.toml", &[]);
+        assert_eq!(
+            built_in,
+            solve("models/double_integrator.toml", &spec),
+            "{command}"
+        );
+        assert_eq!(built_in, solve(unnamed, &spec), "{command}");
     }
 
-    let missing = ["--spec", "models/no_such.vitrum"];
-    let (ok, _, stderr) = vitrum(&[&["nominal"][..], &scenario, &missing].concat());
+    let (ok, _, stderr) = vitrum(&["nominal", "--scenario", unnamed, "--out", out]);
+    assert!(!ok);
+    assert!(stderr.contains("model: missing"), "{stderr}");
+    let scenario = [
+        "nominal",
+        "--scenario",
+        "models/double_integrator.toml",
+        "--out",
+        out,
+    ];
+    let (ok, _, stderr) = vitrum(&[&scenario[..], &["--spec", "models/no_such.vitrum"]].concat());
     assert!(!ok);
     assert!(stderr.contains("models/no_such.vitrum"), "{stderr}");
     let broken = dir.join("broken.vitrum");
     let text = std::fs::read_to_string("../models/double_integrator.vitrum").unwrap();
+    let line = 1 + text[..text.find("der(").unwrap()].matches('\n').count();
     std::fs::write(&broken, text.replacen("der(", "dur(", 1)).unwrap();
     let broken = broken.to_str().unwrap();
-    let (ok, _, stderr) = vitrum(&[&["nominal"][..], &scenario, &["--spec", broken]].concat());
+    let (ok, _, stderr) = vitrum(&[&scenario[..], &["--spec", broken]].concat());
     assert!(!ok);
-    assert!(stderr.contains(&format!("{broken}:")), "{stderr}");
+    assert!(stderr.contains(&format!("{broken}:{line}:")), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

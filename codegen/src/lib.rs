@@ -43,7 +43,12 @@ impl Compiled {
     /// The Rust source of the model (see [`emit::emit_model`]); it names
     /// every spec file so that Cargo rebuilds it when one changes.
     pub fn rust(&self) -> String {
-        let files: Vec<&str> = self.files.iter().filter_map(|f| f.to_str()).collect();
+        let files: Vec<&str> = (self.files.iter())
+            .map(|f| {
+                f.to_str()
+                    .expect("spec paths are UTF-8 (checked when read)")
+            })
+            .collect();
         emit::emit_model(&self.model, &self.functions, &files)
     }
 }

@@ -108,6 +108,9 @@ fn constraints_and_the_mechanics_follow_the_generated_interface() {
         "const NQ: usize = 1;",
         "const NS: usize = 3;",
         "const NW: usize = 2;",
+        "fn nq(&self) -> usize { 1 }",
+        "fn ns(&self) -> usize { 3 }",
+        "fn nw(&self) -> usize { 2 }",
         "fn mechanical(&self) -> bool { false }",
         "fn hessian_rows(&self) -> &[usize] { &[1] }",
     ] {

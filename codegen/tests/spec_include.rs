@@ -244,3 +244,29 @@ fn an_unreadable_spec_file_is_named() {
         "{error}"
     );
 }
+
+#[test]
+fn the_spec_s_own_file_is_named_once() {
+    let dir = write(&[]);
+    let path = dir.path().join("absent.vitrum");
+    let shown = path.display().to_string();
+    let error = compile_file(&path, &shown).unwrap_err().to_string();
+    assert!(
+        error.starts_with(&format!("{shown}: error: cannot read the spec file: ")),
+        "{error}"
+    );
+}
+
+/// A path that is not UTF-8 cannot be named in the `include_str!` that
+/// makes Cargo rebuild on a change, so it is refused rather than untracked.
+#[cfg(unix)]
+#[test]
+fn a_spec_path_that_is_not_utf8_is_refused() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = write(&[]);
+    let name = std::ffi::OsStr::from_bytes(b"arm\xff.vitrum");
+    let path = dir.path().join(name);
+    std::fs::write(&path, ARM).unwrap();
+    let error = compile_file(&path, "arm.vitrum").unwrap_err().to_string();
+    assert!(error.contains("not UTF-8"), "{error}");
+}

@@ -23,10 +23,10 @@ type M = YoubotGlass;
 const NS: usize = M::NS;
 const NW: usize = M::NW;
 const NZ: usize = NS + NW;
-/// The youBot's strain pieces, σx and σy two each (a wrong count panics
-/// at the first call: the generated functions check their lengths).
-const NPIECES: usize = 4;
-/// Its acceleration rows θ̈.
+/// The youBot's strain pieces: σx and σy, |a| + |b| ≤ τ each, four sign
+/// patterns each (checked against the model in `f64_functions`).
+const NPIECES: usize = 8;
+/// Its acceleration rows θ̈ (checked there too).
 const NHESS: usize = 3 * NZ * NZ;
 
 /// Number of distinct inputs the benchmarks cycle through.
@@ -98,6 +98,8 @@ fn cycle<S: Copy, const N: usize>(
 
 fn f64_functions(c: &mut Criterion) {
     let m = M::default();
+    assert_eq!(m.piece_names().len(), NPIECES);
+    assert_eq!(m.hessian_rows().len() * NZ * NZ, NHESS);
     let ins = inputs(&points(), |x| x);
     let mut g = c.benchmark_group("youbot_f64");
     cycle::<f64, NS>(&mut g, "dynamics", &ins, 0.0, |s, w, out| {

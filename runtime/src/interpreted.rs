@@ -41,9 +41,14 @@ impl Parameters for InterpretedParams {
 /// What every copy of one interpreted model shares: its tables and tapes.
 #[derive(Debug)]
 struct Shared {
-    tables: Tables,
+    name: String,
+    sizes: [usize; 4],
+    mechanical: bool,
+    hessian_rows: Vec<usize>,
     pieces: Vec<Name>,
     measures: Vec<Name>,
+    piece_measures: Vec<usize>,
+    piece_negations: Vec<Option<usize>>,
     payloads: Vec<Name>,
     functions: Vec<(Name, usize)>,
     tapes: Vec<Tape>,
@@ -59,31 +64,32 @@ pub struct Interpreted {
 impl Interpreted {
     /// The model of a compiled spec, at its parameters' defaults.
     pub fn new(compiled: &Compiled) -> Interpreted {
-        let tables = Tables::new(&compiled.model, &compiled.functions);
-        let names = |v: &[String]| v.iter().map(|n| Name::Owned(n.clone())).collect();
-        let params = InterpretedParams {
-            names: tables
-                .params
-                .iter()
-                .map(|(n, _)| Name::Owned(n.clone()))
-                .collect(),
-            values: tables.params.iter().map(|&(_, v)| v).collect(),
-        };
+        let t = Tables::new(&compiled.model, &compiled.functions);
+        let names = |v: Vec<String>| v.into_iter().map(Name::Owned).collect();
+        let (param_names, values) = t.params.into_iter().unzip::<_, _, Vec<_>, _>();
         let shared = Shared {
-            pieces: names(&tables.pieces),
-            measures: names(&tables.measures),
-            payloads: names(&tables.payloads),
-            functions: (tables.functions.iter())
-                .map(|(n, len)| (Name::Owned(n.clone()), *len))
+            name: t.name,
+            sizes: [t.nq, t.ns, t.nw, t.n_points],
+            mechanical: t.mechanical,
+            hessian_rows: t.hessian_rows,
+            pieces: names(t.pieces),
+            measures: names(t.measures),
+            piece_measures: t.piece_measures,
+            piece_negations: t.piece_negations,
+            payloads: names(t.payloads),
+            functions: (t.functions.into_iter())
+                .map(|(n, len)| (Name::Owned(n), len))
                 .collect(),
             tapes: (compiled.functions.functions.iter())
                 .map(|f| f.tape.clone())
                 .collect(),
-            tables,
         };
         Interpreted {
             shared: Arc::new(shared),
-            params,
+            params: InterpretedParams {
+                names: param_names.into_iter().map(Name::Owned).collect(),
+                values,
+            },
         }
     }
 
@@ -97,20 +103,26 @@ impl Interpreted {
 
     /// Evaluates the function called `name` at `(s, w)` (and the payload
     /// point `r`, read by `load_integrands` only); `false` if there is none.
+    /// The function is found by name: 15 short comparisons, nothing beside
+    /// a tape's thousands of instructions.
     #[track_caller]
     fn eval<S: Scalar>(&self, name: &str, s: &[S], w: &[S], r: &[S], out: &mut [S]) -> bool {
-        let t = &self.shared.tables;
-        let Some(k) = t.functions.iter().position(|(f, _)| f == name) else {
+        let m = &*self.shared;
+        let Some(k) = m.functions.iter().position(|(f, _)| f == name) else {
             return false;
         };
-        assert_eq!(s.len(), t.ns, "expected a state of length {}", t.ns);
-        assert_eq!(w.len(), t.nw, "expected a disturbance of length {}", t.nw);
-        let tape = &self.shared.tapes[k];
+        let [_, ns, nw, _] = m.sizes;
+        assert_eq!(s.len(), ns, "expected a state of length {ns}");
+        assert_eq!(w.len(), nw, "expected a disturbance of length {nw}");
+        let tape = &m.tapes[k];
         let mut inputs = Vec::with_capacity(tape.n_inputs());
         inputs.extend_from_slice(s);
         inputs.extend_from_slice(w);
         inputs.extend(self.params.values.iter().map(|&p| S::from_f64(p)));
-        inputs.extend_from_slice(&r[..tape.n_inputs() - inputs.len()]);
+        if inputs.len() < tape.n_inputs() {
+            assert_eq!(r.len(), 3, "expected a payload point of length 3");
+            inputs.extend_from_slice(r);
+        }
         tape.eval(&inputs, out, &mut Vec::with_capacity(tape.nodes().len()));
         true
     }
@@ -126,22 +138,22 @@ impl Model for Interpreted {
     type Params = InterpretedParams;
 
     fn name(&self) -> &str {
-        &self.shared.tables.name
+        &self.shared.name
     }
     fn nq(&self) -> usize {
-        self.shared.tables.nq
+        self.shared.sizes[0]
     }
     fn ns(&self) -> usize {
-        self.shared.tables.ns
+        self.shared.sizes[1]
     }
     fn nw(&self) -> usize {
-        self.shared.tables.nw
+        self.shared.sizes[2]
     }
     fn mechanical(&self) -> bool {
-        self.shared.tables.mechanical
+        self.shared.mechanical
     }
     fn hessian_rows(&self) -> &[usize] {
-        &self.shared.tables.hessian_rows
+        &self.shared.hessian_rows
     }
     fn piece_names(&self) -> &[Name] {
         &self.shared.pieces
@@ -150,16 +162,16 @@ impl Model for Interpreted {
         &self.shared.measures
     }
     fn piece_measures(&self) -> &[usize] {
-        &self.shared.tables.piece_measures
+        &self.shared.piece_measures
     }
     fn piece_negations(&self) -> &[Option<usize>] {
-        &self.shared.tables.piece_negations
+        &self.shared.piece_negations
     }
     fn payload_names(&self) -> &[Name] {
         &self.shared.payloads
     }
     fn n_points(&self) -> usize {
-        self.shared.tables.n_points
+        self.shared.sizes[3]
     }
     fn function_outputs(&self) -> &[(Name, usize)] {
         &self.shared.functions
@@ -215,7 +227,6 @@ impl Model for Interpreted {
         self.function("loads", s, w, out)
     }
     fn load_integrands<S: Scalar>(&self, s: &[S], w: &[S], r: &[S], out: &mut [S]) {
-        assert_eq!(r.len(), 3, "expected a payload point of length 3");
         assert!(self.eval("load_integrands", s, w, r, out));
     }
 

@@ -10,7 +10,7 @@
 //! ([`rk4`]) and [`sqp`] solves it. [`tube`] bounds what a tube's
 //! linearisation leaves out ([`tube::bounder`]), and [`closed_loop`] runs
 //! the controllers on the plant under noise. With the feature `interpreter`,
-//! [`Interpreted`] reads a spec file at run time instead, for trying a
+//! `Interpreted` reads a spec file at run time instead, for trying a
 //! model out without a build.
 #![allow(non_snake_case)]
 

@@ -56,7 +56,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 #[test]
 fn case_study_resolves_to_the_paper_ocp() {
     let scenario = Scenario::from_toml_str(YOUBOT_GLASS_SCENARIO, FILE).unwrap();
-    assert_eq!(scenario.model, "youbot-glass");
+    assert_eq!(scenario.model.as_deref(), Some("youbot-glass"));
     let mut model = YoubotGlass::default();
     let ocp = scenario.resolve(&mut model).unwrap();
     assert_eq!(model.params().by_name("tau"), Some(45e3));

@@ -25,7 +25,8 @@ fn interpreted(spec: &str) -> Interpreted {
     Interpreted::from_file(&workspace_file(spec)).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Bitwise equality of two solutions' T, iterates and between-node report.
+/// Bitwise equality of two solutions' T, iterates, multipliers and
+/// between-node report.
 fn assert_same(a: &NominalSolution, b: &NominalSolution) {
     assert_eq!(a.status, SqpStatus::Solved);
     assert_eq!(a.status, b.status);
@@ -40,6 +41,7 @@ fn assert_same(a: &NominalSolution, b: &NominalSolution) {
     assert_eq!(a.node_s, b.node_s);
     assert_eq!(a.node_v, b.node_v);
     assert_eq!(a.kkt_residual.to_bits(), b.kkt_residual.to_bits());
+    assert_eq!(a.multipliers, b.multipliers);
     let peaks = |s: &NominalSolution| -> Vec<f64> {
         s.between_nodes.measures.iter().map(|e| e.max).collect()
     };

@@ -89,11 +89,24 @@ impl SpecFiles {
         at: Span,
         diags: &mut Diagnostics,
     ) -> Option<(TokenStream, usize)> {
+        // The spec's own file, where its error is shown as this same path,
+        // is not named twice; an included one is named at its `include`.
+        let named = match self.files.is_empty() && path == shown {
+            true => String::new(),
+            false => format!(" `{}`", path.display()),
+        };
+        if path.to_str().is_none() {
+            let message = format!(
+                "the spec file{named} has a path that is not UTF-8, which the generated \
+                 code cannot name for Cargo to rebuild it on a change: rename it"
+            );
+            diags.error(at, message);
+            return None;
+        }
         let text = match std::fs::read_to_string(path) {
             Ok(text) => text,
             Err(e) => {
-                let message = format!("cannot read the spec file `{}`: {e}", path.display());
-                diags.error(at, message);
+                diags.error(at, format!("cannot read the spec file{named}: {e}"));
                 return None;
             }
         };

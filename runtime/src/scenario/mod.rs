@@ -1,6 +1,7 @@
 //! Scenario files: a problem instance in TOML, read at run time.
 //!
-//! A scenario names a built-in model, overrides some of its parameters and
+//! A scenario names a built-in model (or is solved on a spec's, read at run
+//! time), overrides some of its parameters and
 //! states the nominal time-optimal OCP (docs/problems.md): the boundary states,
 //! the bounds and the transcription. [`Scenario::from_toml_str`] and
 //! [`Scenario::load`] parse it (every table denies unknown keys, so a typo is
@@ -10,7 +11,8 @@
 //! some of its keys over a grid of values, one scenario per point.
 //!
 //! ```toml
-//! model = "youbot-glass"             # the CLI name of a built-in model
+//! model = "youbot-glass"             # the CLI name of a built-in model (optional
+//!                                    # when the spec is given: `vitrum nominal --spec`)
 //! description = "…"                  # optional
 //!
 //! [initial]                          # s(0) = (θ, θ̇, u), NQ entries each (explicit
@@ -180,7 +182,7 @@ v = [[-20.0, 20.0], [-20.0, 20.0]]
     #[test]
     fn minimal_scenario_takes_the_defaults() {
         let s = Scenario::from_toml_str(MINIMAL, "s.toml").unwrap();
-        assert_eq!(s.model, "two-link");
+        assert_eq!(s.model.as_deref(), Some("two-link"));
         assert_eq!(s.initial.u, Torque::GravityHolding);
         assert_eq!(s.initial.theta_dot, None);
         assert_eq!(s.target.u, Torque::Values(vec![Some(0.0), Some(1.5)]));
@@ -235,9 +237,9 @@ v = [[-20.0, 20.0], [-20.0, 20.0]]
             (d.field.as_str(), d.message.as_str()),
             ("bounds", "missing field `v`")
         );
-        let d = parse_err(&MINIMAL.replace("model = \"two-link\"\n", ""));
-        assert_eq!((d.field.as_str(), d.location), ("", None));
-        assert_eq!(d.to_string(), "s.toml: error: missing field `model`");
+        let without_model = MINIMAL.replace("model = \"two-link\"\n", "");
+        let s = Scenario::from_toml_str(&without_model, "s.toml").unwrap();
+        assert_eq!(s.model, None, "the model may come from elsewhere");
     }
 
     #[test]

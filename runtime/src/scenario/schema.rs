@@ -12,8 +12,11 @@ use std::collections::BTreeMap;
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// The CLI name of a built-in model (e.g. `youbot-glass`).
-    pub model: String,
+    /// The CLI name of a built-in model (e.g. `youbot-glass`); may be left
+    /// out when the model comes from elsewhere (a spec file read at run
+    /// time, a model the caller passes to [`Scenario::resolve`]).
+    #[serde(default)]
+    pub model: Option<String>,
     /// A sentence for reports.
     #[serde(default)]
     pub description: Option<String>,

@@ -58,7 +58,11 @@ impl Scenario {
             if !value.is_finite() {
                 errors.report(field, Problem::NotFinite(value));
             } else if !model.params_mut().set_by_name(name, value) {
-                let known = model.params().names().join(", ");
+                let names = model.params().names();
+                let known = match names.is_empty() {
+                    true => "none".to_owned(),
+                    false => names.join(", "),
+                };
                 errors.at_key(
                     field,
                     format!(
