@@ -7,7 +7,7 @@
 
 use crate::controllers::{ControllerKind, build};
 use crate::report::status_name;
-use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
+use crate::scenario_file::{ScenarioCommand, SpecArg, load_scenario, run_on_its_model};
 use clap::Args;
 use serde_json::{Value, json};
 use std::io::{BufRead, Write};
@@ -23,6 +23,8 @@ pub struct MpcArgs {
     /// study.
     #[arg(long)]
     scenario: Option<PathBuf>,
+    #[command(flatten)]
+    spec: SpecArg,
     /// The controller.
     #[arg(long, value_enum, default_value = "nominal")]
     controller: ControllerKind,
@@ -30,7 +32,8 @@ pub struct MpcArgs {
 
 /// Runs `vitrum mpc` until stdin ends.
 pub fn run(args: &MpcArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, None, args)
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    run_on_its_model(&scenario, args.spec.path.as_deref(), args)
 }
 
 impl ScenarioCommand for MpcArgs {

@@ -20,6 +20,10 @@ pub struct Campaign {
     pub scenario_digest: String,
     /// [`digest`] of the sweep file's text, if any.
     pub sweep_digest: Option<String>,
+    /// [`digest`] of the texts of `--spec` and the files it includes, if
+    /// given (absent in shards written before it existed).
+    #[serde(default)]
+    pub spec_digest: Option<String>,
     /// Sweep points (1 without a sweep).
     pub points: usize,
     /// `--noise`.

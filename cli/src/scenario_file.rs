@@ -82,6 +82,25 @@ pub fn model_label(model: &impl Model, scenario: &Scenario, spec: Option<&Path>)
     }
 }
 
+impl SpecArg {
+    /// [`digest`](crate::partial::digest) of the texts of the spec and
+    /// the files it includes, in the order they are read (`None` without
+    /// a spec), so that shards of campaigns on different specs do not merge.
+    pub fn digest(&self) -> Result<Option<String>, String> {
+        let Some(path) = &self.path else {
+            return Ok(None);
+        };
+        let (_, files) = vitrum_codegen::spec::parse_file(path, &path.display().to_string())
+            .map_err(|e| e.to_string())?;
+        let mut text = String::new();
+        for file in files.paths() {
+            text += &std::fs::read_to_string(file)
+                .map_err(|e| format!("cannot read `{}`: {e}", file.display()))?;
+        }
+        Ok(Some(crate::partial::digest(&text)))
+    }
+}
+
 /// The `--spec FILE` of the commands that solve a scenario.
 #[derive(clap::Args)]
 pub struct SpecArg {

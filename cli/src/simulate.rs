@@ -8,7 +8,7 @@ use crate::controllers::{ControllerKind, build};
 use crate::partial::{Campaign, Partial, PointRuns, digest};
 use crate::report::write;
 use crate::run_record::{RunRecord, ViolationRecord, noise_name};
-use crate::scenario_file::{ScenarioCommand, load_scenario, run_on_its_model};
+use crate::scenario_file::{ScenarioCommand, SpecArg, load_scenario, run_on_its_model};
 use crate::shard::Shard;
 use clap::Args;
 use serde_json::{Map, Value, json};
@@ -26,6 +26,8 @@ pub struct SimulateArgs {
     /// default: the built-in youBot + glass case study.
     #[arg(long)]
     scenario: Option<PathBuf>,
+    #[command(flatten)]
+    spec: SpecArg,
     /// The controller in the loop.
     #[arg(long, value_enum)]
     controller: ControllerKind,
@@ -57,7 +59,8 @@ pub struct SimulateArgs {
 
 /// Runs `vitrum simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
-    run_on_its_model(&load_scenario(args.scenario.as_deref())?, None, args)
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    run_on_its_model(&scenario, args.spec.path.as_deref(), args)
 }
 
 impl ScenarioCommand for SimulateArgs {
@@ -134,6 +137,7 @@ fn simulate<M: Model + Clone + Sync>(
         campaign: Campaign {
             controller: args.controller.name().into(),
             scenario_digest: digest(scenario.source_text().unwrap_or("")),
+            spec_digest: args.spec.digest()?,
             sweep_digest: sweep.map(|s| digest(s.text())),
             points,
             noise: args.noise.clone(),

@@ -484,7 +484,8 @@ fn robust_solves_the_double_integrator_and_its_law_keeps_the_tube() {
 
 /// `--spec FILE` solves on that spec's model read at run time: the same
 /// nominal and robust optima as the built-in model compiled from it, to
-/// the bit, also from a scenario that names no model; without a spec such
+/// the bit, also from a scenario that names no model, and the same Monte
+/// Carlo runs of the tube's law; without a spec such
 /// a scenario is refused, and a spec that cannot be read, or has an error,
 /// is reported with its path (and line).
 #[test]
@@ -520,6 +521,28 @@ fn nominal_and_robust_on_a_spec_read_at_run_time_match_the_built_in() {
         );
         assert_eq!(built_in, solve(unnamed, &spec), "{command}");
     }
+    // The tube law's Monte Carlo: the same runs, but for their timings.
+    let campaign = |extra: &[&str]| {
+        let args = ["simulate", "--scenario", "models/double_integrator.toml"];
+        let more = ["--controller", "tube", "--runs", "20", "--out", out];
+        let (ok, _, stderr) = vitrum(&[&args[..], &more, extra].concat());
+        assert!(ok, "vitrum simulate {extra:?} failed: {stderr}");
+        let text = std::fs::read_to_string(dir.join("simulate_tube.json")).unwrap();
+        let mut json: Value = serde_json::from_str(&text).unwrap();
+        let untimed = |v: &mut Value| {
+            v.as_object_mut()
+                .unwrap()
+                .retain(|k, _| !k.contains("seconds"))
+        };
+        untimed(&mut json["summary"]);
+        json["runs"]
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .for_each(untimed);
+        (json["summary"].clone(), json["runs"].clone())
+    };
+    assert_eq!(campaign(&[]), campaign(&spec));
 
     let (ok, _, stderr) = vitrum(&["nominal", "--scenario", unnamed, "--out", out]);
     assert!(!ok);
@@ -1316,6 +1339,12 @@ fn sharded_campaigns_merge_into_the_unsharded_one() {
     assert!(e.contains("run 0 ran under `Greedy`"), "{e}");
     let e = refused("plan", &|v| v["points"][0]["noise_period"] = 0.01.into(), 3);
     assert!(e.contains("planned point 0 differently"), "{e}");
+    let e = refused(
+        "another spec",
+        &|v| v["campaign"]["spec_digest"] = "0".into(),
+        2,
+    );
+    assert!(e.contains("spec_digest"), "{e}");
     let (ok, _, stderr) = merge(&[&part(1), &part(3)]);
     assert!(
         !ok && stderr.contains("shards 2 of 3 are missing"),
