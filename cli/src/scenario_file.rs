@@ -29,7 +29,8 @@ pub trait ScenarioCommand {
 /// model of that spec file, read and interpreted at run time (nothing is
 /// compiled). A scenario's `model` that is not a built-in model's, or
 /// missing without a spec, is an error placed at `model = "…"` in the file;
-/// one that names a built-in other than the spec's model gets a note.
+/// with a spec, one that names another model (or none of this build) gets
+/// a note.
 pub fn run_on_its_model(
     scenario: &Scenario,
     spec: Option<&Path>,
@@ -48,16 +49,21 @@ pub fn run_on_its_model(
             .unwrap_or_else(|e| Err(unknown(e.to_string())));
     };
     let model = vitrum::Interpreted::from_file(path)?;
-    if let Some(name) = named {
-        let built_in =
-            vitrum_models::with_model(name, SpecName).map_err(|e| unknown(e.to_string()))?;
-        if built_in != model.name() {
-            eprintln!(
-                "note: the scenario names `{name}` (model {built_in}); solving on {}'s model {}",
-                path.display(),
-                model.name()
-            );
-        }
+    // A scenario written for a built-in (or for one this build leaves
+    // out) runs on the spec's model; a note says so where they differ.
+    match named.map(|name| (name, vitrum_models::with_model(name, SpecName))) {
+        Some((name, Ok(built_in))) if built_in != model.name() => eprintln!(
+            "note: the scenario names `{name}` (model {built_in}); solving on {}'s model {}",
+            path.display(),
+            model.name()
+        ),
+        Some((name, Err(_))) => eprintln!(
+            "note: the scenario names `{name}`, not a built-in model of this build; \
+             solving on {}'s model {}",
+            path.display(),
+            model.name()
+        ),
+        _ => {}
     }
     command.run(model, scenario)
 }

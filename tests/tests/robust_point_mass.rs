@@ -253,6 +253,7 @@ fn a_diverging_tube_is_reported_as_such() {
         lambda: s.lambda,
         kappa: s.kappa,
         rates: None,
+        anchors: None,
     };
     let interval = IntervalFeedback {
         v_ref: vec![0.0],

@@ -3,7 +3,8 @@
 //! leaning from upright at rest to φ = 0.5 rad at rest, its rate bounded.
 //! The OCP takes one or two coarse RK4 steps per interval and the tube eight
 //! per step, so the tube's centre — which the law follows — drifts from the
-//! optimum. A solution must hold on that centre: its tube ends inside
+//! optimum within each interval, and is moved back onto it at the next.
+//! A solution must hold on that centre: its tube ends inside
 //! E(s_T, Q_T), the centre's offset included (checked here by sampling the
 //! tube's last ellipsoid), and no run of its law leaves the tube or crosses
 //! a bound.
@@ -15,6 +16,7 @@ use vitrum::ocp::{OcpSpec, PathConstraints};
 use vitrum::sqp::SqpSettings;
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
+use vitrum::tube::propagate::{Propagation, propagate};
 use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 vitrum::model! {
@@ -134,15 +136,54 @@ fn robust(steps: usize) -> (ZeroOrderStatus, String, f64) {
     (result.status, result.message, drift)
 }
 
-/// With two RK4 steps per interval the centre drifts by about 10⁻³ and the
-/// scheme solves; with one it drifts by tenths of a rad/s, the tube's centre
-/// would end outside Q_T, and the scheme says so instead of solving.
+/// The tube's centre runs open loop under v_ref on a finer grid than the
+/// plan's, so on this unstable model it drifts from the plan: from one
+/// coarse RK4 step per interval, by tenths of a rad/s over the horizon.
+/// Moved back onto the plan at each interval start (`anchors`), it drifts
+/// over one interval only. With two steps the scheme solves; with one, the
+/// coarser plan's law leaves a tube too wide for Q_T — which the scheme
+/// reports as such, no longer as a drift.
 #[test]
 fn the_robust_pendulum_holds_on_the_centre_its_law_follows() {
     let (status, message, drift) = robust(2);
     assert_eq!(status, ZeroOrderStatus::Solved, "{message}");
-    assert!(drift > 1e-4, "the centre drifts: {drift}");
-    let (status, message, _) = robust(1);
-    assert_ne!(status, ZeroOrderStatus::Solved);
-    assert!(message.contains("drifted from the plan"), "{message}");
+    assert!(drift < 1e-4, "the centre ends {drift} off the plan");
+    let (status, message, drift) = robust(1);
+    assert_eq!(status, ZeroOrderStatus::Infeasible, "{message}");
+    assert!(message.contains("Q_T is out of reach"), "{message}");
+    assert!(drift < 1e-3, "the centre ends {drift} off the plan");
+
+    // The same law's tube with and without the anchors: without, the
+    // centre runs away over the horizon.
+    let (model, spec, s) = (Pendulum::default(), spec(1), settings());
+    let result = solve_zero_order(&model, &spec, &s, None, |_| {}).unwrap();
+    let drift_at_t = |anchors: Option<Vec<Vec<f64>>>| {
+        let propagation = Propagation {
+            bounder: s.bounder,
+            disturbance: s.disturbance.clone(),
+            interval_time: result.nominal.time / spec.intervals as f64,
+            steps_per_interval: spec.steps_per_interval,
+            substeps: s.substeps,
+            inflation: s.inflation,
+            trace_weights: s.trace_weights.clone(),
+            lambda: s.lambda,
+            kappa: s.kappa,
+            rates: None,
+            anchors,
+        };
+        let s0 = &result.nominal.node_s[0];
+        let tube = propagate(&model, &propagation, s0, &s.initial_shape, &result.law).unwrap();
+        let planned = result.nominal.node_s.last().unwrap();
+        (tube.q.last().unwrap().iter().zip(planned))
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let (free, anchored) = (
+        drift_at_t(None),
+        drift_at_t(Some(result.nominal.node_s.clone())),
+    );
+    assert!(
+        free > 0.01 && free > 30.0 * anchored,
+        "the centre ends {free} off the plan unanchored, {anchored} anchored"
+    );
 }

@@ -121,6 +121,7 @@ fn a_finer_tube_holds_the_rows_that_the_samples_hold_with_their_rises() {
             lambda: settings.lambda,
             kappa: settings.kappa,
             rates: Some(rates.clone()),
+            anchors: None,
         };
         propagate(
             &model,

@@ -54,7 +54,10 @@ impl WithModel for TubeKeeps {
         let tube = result.tube.unwrap();
 
         // Without noise the plant (adaptive Dormand–Prince) follows the centre
-        // (RK4 with the tube's substeps) at every sample, nodes included.
+        // (RK4 with the tube's substeps) at every sample, nodes included, up
+        // to the centre's moves back onto the plan at the interval starts
+        // (the plant is where the unmoved centre would be, and the law
+        // draws it to the moved one).
         let mut plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
         plant.record = true;
         let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_interval).unwrap();
@@ -67,10 +70,19 @@ impl WithModel for TubeKeeps {
                 gap = (s.iter().zip(&tube.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
             }
         }
-        eprintln!("{name}: noise-free: largest |x − q| at {samples} samples = {gap:.2e}");
+        let moved = (tube.moves.iter().flatten()).fold(0.0_f64, |m, d| m.max(d.abs()));
+        eprintln!(
+            "{name}: noise-free: largest |x − q| at {samples} samples = {gap:.2e}, \
+             largest move of the centre {moved:.2e}"
+        );
         assert_eq!(samples, tube.t.len(), "every sample is a check point");
+        assert_eq!(
+            tube.moves.len(),
+            spec.intervals - 1,
+            "a move at every interval start"
+        );
         assert!(
-            gap <= 1e-6,
+            gap <= 1e-6 + 2.0 * moved,
             "{name}: the noise-free run leaves the centre by {gap:.2e}"
         );
         let worst =

@@ -60,6 +60,7 @@ fn jacobian_and_lagrangian_hessian_match_differences() {
         lambda: (1e-3, 1e3),
         kappa: (1e-3, 1e3),
         rates: None,
+        anchors: None,
     };
     let q0 = common::diag(&[1e-2; 9]);
     let tube = propagate(&m, &settings, &s0, &q0, &law).unwrap();

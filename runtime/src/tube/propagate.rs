@@ -15,6 +15,10 @@
 //! `λ = √(tr(W B Q_w Bᵀ)/tr(W Q))`, `κ = √(tr(W Ω)/tr(W Q))` with a
 //! diagonal weight W.
 //!
+//! Given the plan's nodes (`anchors`), the centre is moved back onto the
+//! plan at each interval start and the shape grown to cover the move
+//! ([`anchored`]).
+//!
 //! This is the tube of Theorem 1 for a fixed law: the initial guess of the
 //! robust OCP and the object a Monte Carlo check of the tube's invariance
 //! runs against.
@@ -56,6 +60,9 @@ pub struct Tube {
     pub disturbance: Vec<f64>,
     /// RK4 steps per sample interval it was integrated with.
     pub substeps: usize,
+    /// Per interval start after the first, `anchor − q`: how far the centre
+    /// was moved back onto the plan there (empty without anchors).
+    pub moves: Vec<Vec<f64>>,
     /// The largest, over the steps, of [`containment`] of the corrected
     /// end of a step in the predicted one that its Ω was computed on: ≤ 1
     /// means every Ω holds for the tube it produced.
@@ -100,6 +107,9 @@ pub struct Propagation {
     pub kappa: Bound,
     /// λ and κ per interval; `None`: the trace rule.
     pub rates: Option<Vec<(f64, f64)>>,
+    /// The plan's node states (N + 1), to which the centre is moved back
+    /// at every interval start ([`anchored`]); `None`: the centre runs on.
+    pub anchors: Option<Vec<Vec<f64>>>,
 }
 
 /// Integrates the tube from `E(s0, Q0)` along `law`; `Err` if it diverges
@@ -134,6 +144,7 @@ pub fn propagate<M: Model>(
         kappa: Vec::new(),
         disturbance: settings.disturbance.clone(),
         substeps: settings.substeps,
+        moves: Vec::new(),
         containment: 0.0,
     };
     let mut p = vec![0.0; l.np()];
@@ -145,6 +156,22 @@ pub fn propagate<M: Model>(
     let mut memory = Maximisers::default();
     let end_inflation = (1.0 + settings.inflation) * (1.0 + CARRY) - 1.0;
     for (k, interval) in law.iter().enumerate() {
+        if let Some(anchor) = settings
+            .anchors
+            .as_ref()
+            .and_then(|a| a.get(k))
+            .filter(|_| k > 0)
+        {
+            unpack(n, &x[n..], &mut full);
+            let shape = anchored(&x[..n], &full, anchor, &settings.trace_weights);
+            tube.moves
+                .push(anchor.iter().zip(&x[..n]).map(|(a, q)| a - q).collect());
+            x[..n].copy_from_slice(anchor);
+            pack(n, &shape, &mut x[n..]);
+            *tube.q.last_mut().expect("a sample") = anchor.clone();
+            *tube.shape.last_mut().expect("a sample") = shape;
+            carried = None;
+        }
         p[..l.nv].copy_from_slice(&interval.v_ref);
         p[l.gain(0, 0)..l.lambda()].copy_from_slice(&interval.gain);
         for j in 0..settings.steps_per_interval {
@@ -220,6 +247,33 @@ pub fn propagate<M: Model>(
         return Err(PropagationError::Diverged { t: tube.t[end] });
     }
     Ok(tube)
+}
+
+/// The shape of an ellipsoid centred at `anchor` that contains `E(q, Q)`:
+/// `(1 + α) Q + (1 + 1/α) d dᵀ` with `d = anchor − q`, which holds
+/// `E(0, Q) ⊕ [−d, d]` for every α > 0 (the Minkowski sum of two ellipsoids,
+/// the segment a degenerate one); α = √(dᵀWd / tr(WQ)) minimises its
+/// W-weighted trace. Moving the centre back onto the plan at each interval
+/// start keeps a centre that integrates the model's own instability (the
+/// centre runs open loop under v_ref, the plan was integrated on a coarser
+/// grid) from drifting away over the whole horizon; the law restarts its
+/// reference from the anchor, so the tube stays a tube of the law.
+pub fn anchored(q: &[f64], shape: &[f64], anchor: &[f64], weights: &[f64]) -> Vec<f64> {
+    let n = q.len();
+    let d: Vec<f64> = anchor.iter().zip(q).map(|(a, b)| a - b).collect();
+    let offset: f64 = (0..n).map(|i| weights[i] * d[i] * d[i]).sum();
+    if offset == 0.0 {
+        return shape.to_vec();
+    }
+    let trace: f64 = (0..n).map(|i| weights[i] * shape[i * n + i]).sum();
+    let alpha = (offset / trace).sqrt();
+    let mut out = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            out[i * n + j] = (1.0 + alpha) * shape[i * n + j] + (1.0 + 1.0 / alpha) * d[i] * d[j];
+        }
+    }
+    out
 }
 
 /// A step's end is bounded on its predicted tube inflated by
@@ -352,4 +406,58 @@ pub fn containment(p: &[f64], q: &[f64], inflation: f64) -> f64 {
         .expect("a Cholesky factor is invertible");
     let m = &l_inv * nalgebra::DMatrix::from_row_slice(n, n, q) * l_inv.transpose();
     ((&m + m.transpose()) * 0.5).symmetric_eigenvalues().max()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::anchored;
+    use nalgebra::{DMatrix, DVector};
+    use rand::{RngExt, SeedableRng};
+
+    /// `E(q, Q)` lies in `E(anchor, anchored(…))`: the largest
+    /// `(x − a)ᵀ P⁻¹ (x − a)` over the boundary of E(q, Q), searched by
+    /// sampling and then by gradient ascent on the sphere from the best
+    /// samples, is at most 1 — and not far below it (the bound is not
+    /// loose: its trace-optimal α touches the set).
+    #[test]
+    fn the_moved_ellipsoid_contains_the_old_one() {
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let n = 3;
+        for _ in 0..20 {
+            let l = DMatrix::from_fn(n, n, |_, _| r.random_range(-1.0..1.0));
+            let q_shape = &l * l.transpose() + DMatrix::identity(n, n) * 0.05;
+            let q: Vec<f64> = (0..n).map(|_| r.random_range(-1.0..1.0)).collect();
+            let scale = r.random_range(0.01..2.0);
+            let anchor: Vec<f64> = q
+                .iter()
+                .map(|x| x + scale * r.random_range(-1.0..1.0))
+                .collect();
+            let weights: Vec<f64> = (0..n).map(|_| r.random_range(0.5..2.0)).collect();
+            let p = anchored(&q, q_shape.as_slice(), &anchor, &weights);
+            let p_inv = DMatrix::from_row_slice(n, n, &p).try_inverse().unwrap();
+            let chol = q_shape.clone().cholesky().unwrap().l();
+            let d = DVector::from_fn(n, |i, _| anchor[i] - q[i]);
+            let value = |u: &DVector<f64>| {
+                let e = &chol * u - &d;
+                (e.transpose() * &p_inv * &e)[0]
+            };
+            let mut starts: Vec<(f64, DVector<f64>)> = (0..5000)
+                .map(|_| {
+                    let u = DVector::from_fn(n, |_, _| r.random_range(-1.0..1.0)).normalize();
+                    (value(&u), u)
+                })
+                .collect();
+            starts.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let mut worst: f64 = 0.0;
+            for (_, mut u) in starts.into_iter().take(10) {
+                for _ in 0..200 {
+                    let grad = chol.transpose() * &p_inv * (&chol * &u - &d) * 2.0;
+                    u = (&u + grad * 0.05).normalize();
+                }
+                worst = worst.max(value(&u));
+            }
+            assert!(worst <= 1.0 + 1e-12, "a point of E(q, Q) outside: {worst}");
+            assert!(worst > 0.5, "the moved ellipsoid is loose: {worst}");
+        }
+    }
 }

@@ -69,7 +69,7 @@ pub fn verify<M: Model>(
     law: &[IntervalFeedback],
     rates: Option<Vec<(f64, f64)>>,
 ) -> Result<Checked, String> {
-    let tube = tube_of(model, spec, settings, s0, time, law, rates)?;
+    let tube = tube_of(model, spec, settings, s0, time, law, rates, None)?;
     let backoffs = tube_backoffs(model, spec, &tube, law);
     let v_ref: Vec<Vec<f64>> = law.iter().map(|interval| interval.v_ref.clone()).collect();
     let verdict = Verdict {

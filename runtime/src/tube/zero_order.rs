@@ -211,7 +211,8 @@ pub(super) fn solve_checked<M: Model>(
             &settings.lqr,
         );
         let s0 = &nominal.fine.s[0];
-        let tube = match tube_of(model, spec, settings, s0, nominal.time, &law, None) {
+        let anchors = Some(nominal.node_s.clone());
+        let tube = match tube_of(model, spec, settings, s0, nominal.time, &law, None, anchors) {
             Ok(tube) => tube,
             Err(message) => {
                 log(&entry);
@@ -345,7 +346,8 @@ fn first_backoffs<M: Model>(
         .map(|(fixed, &guessed)| fixed.unwrap_or(guessed))
         .collect();
     let time = start.centre().time();
-    let tube = tube_of(model, spec, settings, &s0, time, start.law(), None).ok()?;
+    let anchors = Some(start.centre().s().to_vec());
+    let tube = tube_of(model, spec, settings, &s0, time, start.law(), None, anchors).ok()?;
     let needed = tube_backoffs(model, spec, &tube, start.law());
     Some(scaled(&needed, 1.0 + settings.margin))
 }
@@ -374,7 +376,10 @@ pub(crate) fn feedback_law<M: Model>(
 }
 
 /// The tube along `law` from `E(s₀, Q(0))` over final time `time`, with
-/// λ, κ per interval (`rates`) or by the trace rule, or why there is none.
+/// λ, κ per interval (`rates`) or by the trace rule, its centre moved back
+/// onto `anchors` (the plan's nodes) at each interval start if given, or
+/// why there is none.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn tube_of<M: Model>(
     model: &M,
     spec: &OcpSpec,
@@ -383,6 +388,7 @@ pub(super) fn tube_of<M: Model>(
     time: f64,
     law: &[IntervalFeedback],
     rates: Option<Vec<(f64, f64)>>,
+    anchors: Option<Vec<Vec<f64>>>,
 ) -> Result<Tube, String> {
     let propagation = Propagation {
         bounder: settings.bounder,
@@ -395,6 +401,7 @@ pub(super) fn tube_of<M: Model>(
         lambda: settings.lambda,
         kappa: settings.kappa,
         rates,
+        anchors,
     };
     propagate(model, &propagation, s0, &settings.initial_shape, law).map_err(|e| e.to_string())
 }
