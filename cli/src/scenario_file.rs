@@ -98,12 +98,14 @@ impl SpecArg {
         };
         let (_, files) = vitrum_codegen::spec::parse_file(path, &path.display().to_string())
             .map_err(|e| e.to_string())?;
-        let mut text = String::new();
+        // One digest per file, so that text moved across an include changes it.
+        let mut each = String::new();
         for file in files.paths() {
-            text += &std::fs::read_to_string(file)
+            let text = std::fs::read_to_string(file)
                 .map_err(|e| format!("cannot read `{}`: {e}", file.display()))?;
+            each += &crate::partial::digest(&text);
         }
-        Ok(Some(crate::partial::digest(&text)))
+        Ok(Some(crate::partial::digest(&each)))
     }
 }
 

@@ -93,6 +93,8 @@ fn simulate<M: Model + Clone + Sync>(
         .checked_mul(args.runs)
         .ok_or("the sweep's points times --runs are too many to count")?;
     let resolved = resolve_points(&model, scenario, sweep)?;
+    // Before the runs: the spec as the model was read from it.
+    let spec_digest = args.spec.digest()?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
     let shard = args.shard.unwrap_or(Shard::WHOLE);
@@ -137,7 +139,7 @@ fn simulate<M: Model + Clone + Sync>(
         campaign: Campaign {
             controller: args.controller.name().into(),
             scenario_digest: digest(scenario.source_text().unwrap_or("")),
-            spec_digest: args.spec.digest()?,
+            spec_digest,
             sweep_digest: sweep.map(|s| digest(s.text())),
             points,
             noise: args.noise.clone(),

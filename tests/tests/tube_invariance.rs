@@ -6,13 +6,15 @@
 //! and two greedy adversaries: one pushes the state outwards through the
 //! tube's boundary as fast as W allows, one pushes the most active
 //! constraint piece up ([`vitrum::closed_loop`]). Without noise the law
-//! follows the tube's centre.
+//! follows the tube's centre (that of the same law's tube left to run, not
+//! moved back onto the plan at the interval starts).
 
 mod common;
 
 use vitrum::Model;
 use vitrum::closed_loop::{Noise, TubeLaw};
 use vitrum::scenario::Scenario;
+use vitrum::tube::propagate::{Propagation, propagate};
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
 
@@ -54,37 +56,45 @@ impl WithModel for TubeKeeps {
         let tube = result.tube.unwrap();
 
         // Without noise the plant (adaptive Dormand–Prince) follows the centre
-        // (RK4 with the tube's substeps) at every sample, nodes included, up
-        // to the centre's moves back onto the plan at the interval starts
-        // (the plant is where the unmoved centre would be, and the law
-        // draws it to the moved one).
-        let mut plant = common::plant_of(&model, &spec, &settings, tube.t[1] - tube.t[0]);
+        // (RK4 with the tube's substeps) at every sample, nodes included —
+        // checked on the same law's tube without the moves back onto the
+        // plan, since at a move the plant is where the unmoved centre is.
+        let unmoved = Propagation {
+            bounder: settings.bounder,
+            disturbance: settings.disturbance.clone(),
+            interval_time: result.nominal.time / spec.intervals as f64,
+            steps_per_interval: spec.steps_per_interval,
+            substeps: settings.substeps,
+            inflation: settings.inflation,
+            trace_weights: settings.trace_weights.clone(),
+            lambda: settings.lambda,
+            kappa: settings.kappa,
+            rates: None,
+            anchors: None,
+        };
+        let s0 = &result.nominal.node_s[0];
+        let free = propagate(&model, &unmoved, s0, &settings.initial_shape, &result.law).unwrap();
+        let mut plant = common::plant_of(&model, &spec, &settings, free.t[1] - free.t[0]);
         plant.record = true;
-        let mut law = TubeLaw::new(&tube, &result.law, spec.steps_per_interval).unwrap();
+        let mut law = TubeLaw::new(&free, &result.law, spec.steps_per_interval).unwrap();
         let quiet = plant.run(&mut law, Noise::Zero, &mut common::rng(0));
         let mut gap: f64 = 0.0;
         let mut samples = 0;
         for (t, s) in &quiet.trajectory {
-            if let Some(j) = tube.t.iter().position(|tj| (tj - t).abs() <= 1e-12) {
+            if let Some(j) = free.t.iter().position(|tj| (tj - t).abs() <= 1e-12) {
                 samples += 1;
-                gap = (s.iter().zip(&tube.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
+                gap = (s.iter().zip(&free.q[j])).fold(gap, |g, (a, b)| g.max((a - b).abs()));
             }
         }
-        let moved = (tube.moves.iter().flatten()).fold(0.0_f64, |m, d| m.max(d.abs()));
-        eprintln!(
-            "{name}: noise-free: largest |x − q| at {samples} samples = {gap:.2e}, \
-             largest move of the centre {moved:.2e}"
-        );
-        assert_eq!(samples, tube.t.len(), "every sample is a check point");
-        assert_eq!(
-            tube.moves.len(),
-            spec.intervals - 1,
-            "a move at every interval start"
-        );
+        eprintln!("{name}: noise-free: largest |x − q| at {samples} samples = {gap:.2e}");
+        assert_eq!(samples, free.t.len(), "every sample is a check point");
         assert!(
-            gap <= 1e-6 + 2.0 * moved,
+            gap <= 1e-6,
             "{name}: the noise-free run leaves the centre by {gap:.2e}"
         );
+        let moved =
+            (tube.moves.iter().flat_map(|m| &m.offset)).fold(0.0_f64, |m, d| m.max(d.abs()));
+        eprintln!("{name}: the centre's largest move onto the plan: {moved:.2e}");
         let worst =
             common::tube_law_campaign(&model, &spec, &tube, &result.law, &settings, 210, 11);
         eprintln!("{name}: over 210 runs: {worst:?}");

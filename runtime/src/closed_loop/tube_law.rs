@@ -24,27 +24,36 @@ impl TubeLaw {
             return None;
         }
         let n = tube.q[0].len();
-        let inverses = (tube.shape.iter())
-            .map(|q| {
-                let c = DMatrix::from_row_slice(n, n, q).cholesky()?;
-                // Row-major and column-major agree: Q⁻¹ is symmetric.
-                Some(c.inverse().as_slice().to_vec())
-            })
+        let inverse = |q: &[f64]| {
+            let c = DMatrix::from_row_slice(n, n, q).cholesky()?;
+            // Row-major and column-major agree: Q⁻¹ is symmetric.
+            Some(c.inverse().as_slice().to_vec())
+        };
+        let inverses = tube
+            .shape
+            .iter()
+            .map(|q| inverse(q))
             .collect::<Option<Vec<_>>>()?;
         let laws = (law.iter().enumerate())
             .map(|(k, interval)| {
                 let (a, b) = (k * steps_per_interval, (k + 1) * steps_per_interval);
-                Law {
+                let mut inverse_shapes = inverses[a..=b].to_vec();
+                // Where the next interval's centre was moved onto the plan,
+                // this interval ends in the tube before the move.
+                if let Some(m) = tube.moves.iter().find(|m| m.interval == k + 1) {
+                    *inverse_shapes.last_mut().expect("samples") = inverse(&m.shape)?;
+                }
+                Some(Law {
                     start: tube.t[a],
                     end: tube.t[b],
                     v_ref: interval.v_ref.clone(),
                     gain: interval.gain.clone(),
                     centre: tube.q[a].clone(),
                     samples: steps_per_interval,
-                    inverse_shapes: inverses[a..=b].to_vec(),
-                }
+                    inverse_shapes,
+                })
             })
-            .collect();
+            .collect::<Option<_>>()?;
         Some(TubeLaw { laws })
     }
 

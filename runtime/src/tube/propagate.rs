@@ -60,9 +60,9 @@ pub struct Tube {
     pub disturbance: Vec<f64>,
     /// RK4 steps per sample interval it was integrated with.
     pub substeps: usize,
-    /// Per interval start after the first, `anchor − q`: how far the centre
-    /// was moved back onto the plan there (empty without anchors).
-    pub moves: Vec<Vec<f64>>,
+    /// The centre's moves back onto the plan, one per interval start after
+    /// the first (empty without anchors).
+    pub moves: Vec<Move>,
     /// The largest, over the steps, of [`containment`] of the corrected
     /// end of a step in the predicted one that its Ω was computed on: ≤ 1
     /// means every Ω holds for the tube it produced.
@@ -80,6 +80,18 @@ impl Tube {
         );
         before.iter().zip(after).map(|(a, b)| a.max(*b)).collect()
     }
+}
+
+/// A move of the tube's centre onto the plan at an interval start
+/// ([`anchored`]): the sample there holds the moved tube.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Move {
+    /// The interval that starts there.
+    pub interval: usize,
+    /// `anchor − q`.
+    pub offset: Vec<f64>,
+    /// The shape before the move, at the end of the interval before (NS × NS).
+    pub shape: Vec<f64>,
 }
 
 /// How [`propagate`] integrates and bounds.
@@ -123,6 +135,13 @@ pub fn propagate<M: Model>(
 ) -> Result<Tube, PropagationError> {
     let l = TubeLayout::of(model);
     let n = l.ns;
+    if let Some(anchors) = &settings.anchors
+        && (anchors.len() != law.len() + 1 || anchors.iter().any(|a| a.len() != n))
+    {
+        return Err(PropagationError::Anchors {
+            expected: (law.len() + 1, n),
+        });
+    }
     let ones = vec![1.0; n];
     let mut ode = TubeOde::new(model, &settings.disturbance, &ones);
     let dt = settings.interval_time / settings.steps_per_interval as f64;
@@ -164,8 +183,11 @@ pub fn propagate<M: Model>(
         {
             unpack(n, &x[n..], &mut full);
             let shape = anchored(&x[..n], &full, anchor, &settings.trace_weights);
-            tube.moves
-                .push(anchor.iter().zip(&x[..n]).map(|(a, q)| a - q).collect());
+            tube.moves.push(Move {
+                interval: k,
+                offset: anchor.iter().zip(&x[..n]).map(|(a, q)| a - q).collect(),
+                shape: full.clone(),
+            });
             x[..n].copy_from_slice(anchor);
             pack(n, &shape, &mut x[n..]);
             *tube.q.last_mut().expect("a sample") = anchor.clone();
@@ -261,12 +283,19 @@ pub fn propagate<M: Model>(
 pub fn anchored(q: &[f64], shape: &[f64], anchor: &[f64], weights: &[f64]) -> Vec<f64> {
     let n = q.len();
     let d: Vec<f64> = anchor.iter().zip(q).map(|(a, b)| a - b).collect();
-    let offset: f64 = (0..n).map(|i| weights[i] * d[i] * d[i]).sum();
-    if offset == 0.0 {
+    if d.iter().all(|&di| di == 0.0) {
         return shape.to_vec();
     }
-    let trace: f64 = (0..n).map(|i| weights[i] * shape[i * n + i]).sum();
-    let alpha = (offset / trace).sqrt();
+    // Any α > 0 is valid; where the weighted ratio is not (a zero weight
+    // on the move, a zero trace), the unweighted one is.
+    let ratio = |w: &dyn Fn(usize) -> f64| {
+        let offset: f64 = (0..n).map(|i| w(i) * d[i] * d[i]).sum();
+        let trace: f64 = (0..n).map(|i| w(i) * shape[i * n + i]).sum();
+        (offset / trace).sqrt()
+    };
+    let alpha = Some(ratio(&|i| weights[i]))
+        .filter(|a| a.is_finite() && *a > 0.0)
+        .unwrap_or_else(|| ratio(&|_| 1.0));
     let mut out = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {
@@ -330,6 +359,12 @@ pub enum PropagationError {
     /// The bounder refused the tube it was given.
     #[error("the bounder failed on the tube: {0}")]
     Bound(#[from] BoundError),
+    /// The anchors are not one state per node.
+    #[error("the anchors must be {} states of length {}", .expected.0, .expected.1)]
+    Anchors {
+        /// Nodes and state length.
+        expected: (usize, usize),
+    },
 }
 
 /// Whether the tube `E(q, Q)` is lost: q not finite, or Q not finite and
@@ -417,8 +452,8 @@ mod tests {
     /// `E(q, Q)` lies in `E(anchor, anchored(…))`: the largest
     /// `(x − a)ᵀ P⁻¹ (x − a)` over the boundary of E(q, Q), searched by
     /// sampling and then by gradient ascent on the sphere from the best
-    /// samples, is at most 1 — and not far below it (the bound is not
-    /// loose: its trace-optimal α touches the set).
+    /// samples, is at most 1 — and reaches 1 to 10⁻³: the moved ellipsoid
+    /// touches the old one, so no smaller scaling of it would hold it.
     #[test]
     fn the_moved_ellipsoid_contains_the_old_one() {
         let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(11);
@@ -457,7 +492,7 @@ mod tests {
                 worst = worst.max(value(&u));
             }
             assert!(worst <= 1.0 + 1e-12, "a point of E(q, Q) outside: {worst}");
-            assert!(worst > 0.5, "the moved ellipsoid is loose: {worst}");
+            assert!(worst > 0.999, "the moved ellipsoid is loose: {worst}");
         }
     }
 }
