@@ -16,7 +16,7 @@ use vitrum::ocp::{OcpSpec, PathConstraints};
 use vitrum::sqp::SqpSettings;
 use vitrum::tube::bounder::{Bounder, OptimisedSettings};
 use vitrum::tube::lqr::LqrWeights;
-use vitrum::tube::propagate::{Propagation, propagate};
+use vitrum::tube::propagate::propagate;
 use vitrum::tube::zero_order::{ZeroOrderSettings, ZeroOrderStatus, solve_zero_order};
 
 vitrum::model! {
@@ -158,19 +158,7 @@ fn the_robust_pendulum_holds_on_the_centre_its_law_follows() {
     let (model, spec, s) = (Pendulum::default(), spec(1), settings());
     let result = solve_zero_order(&model, &spec, &s, None, |_| {}).unwrap();
     let drift_at_t = |anchors: Option<Vec<Vec<f64>>>| {
-        let propagation = Propagation {
-            bounder: s.bounder,
-            disturbance: s.disturbance.clone(),
-            interval_time: result.nominal.time / spec.intervals as f64,
-            steps_per_interval: spec.steps_per_interval,
-            substeps: s.substeps,
-            inflation: s.inflation,
-            trace_weights: s.trace_weights.clone(),
-            lambda: s.lambda,
-            kappa: s.kappa,
-            rates: None,
-            anchors,
-        };
+        let propagation = s.propagation(&spec, result.nominal.time, None, anchors);
         let s0 = &result.nominal.node_s[0];
         let tube = propagate(&model, &propagation, s0, &s.initial_shape, &result.law).unwrap();
         let planned = result.nominal.node_s.last().unwrap();

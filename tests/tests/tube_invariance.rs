@@ -14,7 +14,7 @@ mod common;
 use vitrum::Model;
 use vitrum::closed_loop::{Noise, TubeLaw};
 use vitrum::scenario::Scenario;
-use vitrum::tube::propagate::{Propagation, propagate};
+use vitrum::tube::propagate::propagate;
 use vitrum::tube::zero_order::{ZeroOrderStatus, solve_zero_order};
 use vitrum_models::{BuiltIn, MODELS, WithModel, with_model};
 
@@ -59,19 +59,7 @@ impl WithModel for TubeKeeps {
         // (RK4 with the tube's substeps) at every sample, nodes included —
         // checked on the same law's tube without the moves back onto the
         // plan, since at a move the plant is where the unmoved centre is.
-        let unmoved = Propagation {
-            bounder: settings.bounder,
-            disturbance: settings.disturbance.clone(),
-            interval_time: result.nominal.time / spec.intervals as f64,
-            steps_per_interval: spec.steps_per_interval,
-            substeps: settings.substeps,
-            inflation: settings.inflation,
-            trace_weights: settings.trace_weights.clone(),
-            lambda: settings.lambda,
-            kappa: settings.kappa,
-            rates: None,
-            anchors: None,
-        };
+        let unmoved = settings.propagation(&spec, result.nominal.time, None, None);
         let s0 = &result.nominal.node_s[0];
         let free = propagate(&model, &unmoved, s0, &settings.initial_shape, &result.law).unwrap();
         let mut plant = common::plant_of(&model, &spec, &settings, free.t[1] - free.t[0]);

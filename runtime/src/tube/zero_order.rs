@@ -375,6 +375,33 @@ pub(crate) fn feedback_law<M: Model>(
         .collect()
 }
 
+impl ZeroOrderSettings {
+    /// How [`propagate`] integrates the tube of `spec` over final time
+    /// `time` under these settings, with λ, κ per interval (`rates`) or by
+    /// the trace rule and the centre moved back onto `anchors` if given.
+    pub fn propagation(
+        &self,
+        spec: &OcpSpec,
+        time: f64,
+        rates: Option<Vec<(f64, f64)>>,
+        anchors: Option<Vec<Vec<f64>>>,
+    ) -> Propagation {
+        Propagation {
+            bounder: self.bounder,
+            disturbance: self.disturbance.clone(),
+            interval_time: time / spec.intervals as f64,
+            steps_per_interval: spec.steps_per_interval,
+            substeps: self.substeps,
+            inflation: self.inflation,
+            trace_weights: self.trace_weights.clone(),
+            lambda: self.lambda,
+            kappa: self.kappa,
+            rates,
+            anchors,
+        }
+    }
+}
+
 /// The tube along `law` from `E(s₀, Q(0))` over final time `time`, with
 /// λ, κ per interval (`rates`) or by the trace rule, its centre moved back
 /// onto `anchors` (the plan's nodes) at each interval start if given, or
@@ -390,19 +417,7 @@ pub(super) fn tube_of<M: Model>(
     rates: Option<Vec<(f64, f64)>>,
     anchors: Option<Vec<Vec<f64>>>,
 ) -> Result<Tube, String> {
-    let propagation = Propagation {
-        bounder: settings.bounder,
-        disturbance: settings.disturbance.clone(),
-        interval_time: time / spec.intervals as f64,
-        steps_per_interval: spec.steps_per_interval,
-        substeps: settings.substeps,
-        inflation: settings.inflation,
-        trace_weights: settings.trace_weights.clone(),
-        lambda: settings.lambda,
-        kappa: settings.kappa,
-        rates,
-        anchors,
-    };
+    let propagation = settings.propagation(spec, time, rates, anchors);
     propagate(model, &propagation, s0, &settings.initial_shape, law).map_err(|e| e.to_string())
 }
 
