@@ -21,7 +21,7 @@ pub struct Campaign {
     /// [`digest`] of the sweep file's text, if any.
     pub sweep_digest: Option<String>,
     /// [`digest`] of the texts of `--spec` and the files it includes, if
-    /// given (absent in shards written before it existed).
+    /// given (`None` where a shard file lacks the key).
     #[serde(default)]
     pub spec_digest: Option<String>,
     /// Sweep points (1 without a sweep).

@@ -93,7 +93,7 @@ fn simulate<M: Model + Clone + Sync>(
         .checked_mul(args.runs)
         .ok_or("the sweep's points times --runs are too many to count")?;
     let resolved = resolve_points(&model, scenario, sweep)?;
-    // Before the runs: the spec as the model was read from it.
+    // Read before the runs, just after the model was read from the same files.
     let spec_digest = args.spec.digest()?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
